@@ -1,0 +1,452 @@
+//! Irvine's elastic catenary for one cable.
+//!
+//! Notation (conventions.md): the cable runs from its lower end A (the
+//! platform) to its upper end B (the tower). `span` L >= 0 is the horizontal
+//! distance from A to B, `height` h = z_B - z_A, `l0` the unstrained length,
+//! `ea` the axial stiffness EA0 (N) and `w` the weight per unstrained metre
+//! (N/m). `horizontal` H > 0 is the horizontal tension and `vertical_a` V_A
+//! the vertical force the cable exerts on A (positive up); V_B = V_A + w l0.
+//!
+//! With s the unstrained arc coordinate from A, V(s) = V_A + w s and
+//! T(s) = sqrt(H^2 + V(s)^2), the end-point map is
+//!
+//! ```text
+//! L = H l0 / EA + (H / w) [asinh(V_B / H) - asinh(V_A / H)]
+//! h = (V_A l0 + w l0^2 / 2) / EA + (T_B - T_A) / w
+//! ```
+//!
+//! Both right-hand sides are evaluated here in forms without overflow or
+//! cancellation: the differences of asinh and of T are rewritten as divided
+//! differences, which stay exact as w -> 0 (the elastic line) and as H -> 0
+//! (the vertical cable).
+//!
+//! The map (H, V_A) -> (L, h) is the gradient of the strictly convex
+//! complementary energy, so its Jacobian (the cable's compliance matrix) is
+//! symmetric positive definite: Newton's direction always reduces the
+//! residual, and the backtracking Newton below converges from any start.
+
+use crate::error::{finite, non_negative, positive, CableError, Result};
+
+/// Axial stiffness and weight of one cable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cable {
+    /// Axial stiffness EA0 (N).
+    pub ea: f64,
+    /// Weight per unstrained metre, rho g (N/m).
+    pub w: f64,
+}
+
+impl Cable {
+    /// A cable with axial stiffness `ea` (N) and weight per unstrained metre `w` (N/m).
+    ///
+    /// # Errors
+    /// [`CableError::InvalidInput`] unless both are finite and positive.
+    pub fn new(ea: f64, w: f64) -> Result<Self> {
+        Ok(Self {
+            ea: positive("ea", ea)?,
+            w: positive("w", w)?,
+        })
+    }
+}
+
+/// End forces of a catenary: the force the cable exerts on its lower end A is
+/// `horizontal * e + vertical_a * z_hat`, e the horizontal unit vector A -> B.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EndForces {
+    /// Horizontal tension H (N), > 0.
+    pub horizontal: f64,
+    /// Vertical force at A, V_A (N), positive when the cable pulls A up.
+    pub vertical_a: f64,
+}
+
+/// Options of the single-cable Newton solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Convergence when the geometric residual is below `tolerance` times the
+    /// chord (m/m).
+    pub tolerance: f64,
+    /// Bound on Newton iterations.
+    pub max_iterations: u32,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// A converged catenary solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solution {
+    /// The end forces.
+    pub forces: EndForces,
+    /// Newton iterations used.
+    pub iterations: u32,
+    /// Final geometric residual |(L(H, V_A) - L, h(H, V_A) - h)| (m).
+    pub residual: f64,
+}
+
+/// The end-point map and its derivatives at one (H, V_A, l0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// Horizontal span L (m).
+    pub span: f64,
+    /// Height h = z_B - z_A (m).
+    pub height: f64,
+    /// Compliance d(L, h)/d(H, V_A) (m/N), symmetric: `[[dL/dH, dL/dV], [dh/dH, dh/dV]]`.
+    pub compliance: [[f64; 2]; 2],
+    /// d(L, h)/d l0 at fixed (H, V_A) (m/m).
+    pub d_length: [f64; 2],
+}
+
+/// ln(1 + t) / t for t >= 0, exact at t = 0.
+fn ln1p_over(t: f64) -> f64 {
+    if t < 1e-8 {
+        1.0 - t * (0.5 - t / 3.0)
+    } else {
+        t.ln_1p() / t
+    }
+}
+
+/// asinh(v / hf) for v >= 0, hf > 0, without overflowing the ratio.
+fn asinh_ratio(v: f64, hf: f64) -> f64 {
+    let r = v / hf;
+    if r.is_finite() {
+        r.asinh()
+    } else {
+        std::f64::consts::LN_2 + v.ln() - hf.ln()
+    }
+}
+
+/// (1/w) [asinh(V_B/H) - asinh(V_A/H)] = X_c / H, the horizontal compliance
+/// of the inextensible part. Finite at H = 0 unless V changes sign along the
+/// cable (a folded vertical cable, infinitely soft sideways).
+fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, l0: f64, w: f64) -> f64 {
+    if va >= 0.0 {
+        // asinh(a) - asinh(b) = ln((V_B + T_B) / (V_A + T_A)) = ln1p(w c)
+        let c = l0 * (1.0 + (va + vb) / (ta + tb)) / (va + ta);
+        c * ln1p_over(w * c)
+    } else if vb <= 0.0 {
+        // Mirror image: the cable runs downhill from A all the way.
+        let c = l0 * (1.0 - (va + vb) / (ta + tb)) / (tb - vb);
+        c * ln1p_over(w * c)
+    } else if hf > 0.0 {
+        (asinh_ratio(vb, hf) + asinh_ratio(-va, hf)) / w
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Evaluates the end-point map (H, V_A, l0) -> (L, h) with its derivatives.
+///
+/// Inputs are not validated: the solvers call it in their inner loops. H must
+/// be >= 0, `l0`, `cable.ea` and `cable.w` positive.
+#[must_use]
+pub fn evaluate(forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
+    let Cable { ea, w } = cable;
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + w * l0;
+    let ta = hf.hypot(va);
+    let tb = hf.hypot(vb);
+    let tsum = ta + tb;
+    let vsum = va + vb;
+
+    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, l0, w);
+    let xc = if hf > 0.0 { hf * ax } else { 0.0 };
+    let span = hf * l0 / ea + xc;
+    // (T_B - T_A) / w = l0 (V_A + V_B) / (T_A + T_B)
+    let height = 0.5 * l0 * vsum / ea + l0 * vsum / tsum;
+
+    // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
+    let g = if va * vb > 0.0 {
+        hf * hf * l0 * vsum / ((vb * ta + va * tb) * ta * tb)
+    } else {
+        (vb / tb - va / ta) / w
+    };
+    let k = -hf * l0 * vsum / (tsum * ta * tb);
+    let lin = l0 / ea;
+    let c00 = lin + ax - g;
+    let c11 = lin + g;
+    Evaluation {
+        span,
+        height,
+        compliance: [[c00, k], [k, c11]],
+        d_length: [hf / ea + hf / tb, vb / ea + vb / tb],
+    }
+}
+
+/// The shape problem: the span and height of a cable under given end forces.
+///
+/// # Errors
+/// [`CableError::InvalidInput`] if H < 0, V_A is not finite, or l0, EA or w
+/// are not positive.
+pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
+    non_negative("H", forces.horizontal)?;
+    finite("V_A", forces.vertical_a)?;
+    positive("l0", l0)?;
+    let cable = Cable::new(cable.ea, cable.w)?;
+    let e = evaluate(forces, l0, cable);
+    Ok((e.span, e.height))
+}
+
+fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Cable> {
+    non_negative("span", span)?;
+    finite("height", height)?;
+    positive("l0", l0)?;
+    let cable = Cable::new(cable.ea, cable.w)?;
+    if span == 0.0 && height == 0.0 {
+        return Err(CableError::InvalidInput {
+            name: "span",
+            value: span,
+            reason: "span and height are both zero: the end points coincide",
+        });
+    }
+    Ok(cable)
+}
+
+/// The vertical cable (L = 0) in closed form: H = 0 and the height is a
+/// continuous, increasing, piecewise-linear function of V_A.
+fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
+    let Cable { ea, w } = cable;
+    let stretch_0 = w * l0 * l0 / (2.0 * ea);
+    // height at V_A = 0 and at V_A = -w l0 (where V changes sign at an end)
+    let h_top = l0 + stretch_0;
+    let h_bottom = -l0 - stretch_0;
+    let va = if height >= h_top {
+        (height - l0 - stretch_0) * ea / l0
+    } else if height <= h_bottom {
+        (height + l0 - stretch_0) * ea / l0
+    } else {
+        0.5 * (height / (l0 / (2.0 * ea) + 1.0 / w) - w * l0)
+    };
+    EndForces {
+        horizontal: 0.0,
+        vertical_a: va,
+    }
+}
+
+/// Starting points for Newton: the elastic line (taut cables) and Peyrot's
+/// inextensible-catenary estimate (sagging cables).
+fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<EndForces>; 2] {
+    let chord = span.hypot(height);
+    let w = cable.w;
+    let line = {
+        let t = cable.ea * (chord / l0 - 1.0);
+        (t > 0.0).then(|| EndForces {
+            horizontal: t * span / chord,
+            vertical_a: t * height / chord - 0.5 * w * l0,
+        })
+    };
+    let lambda = if l0 <= chord {
+        0.2
+    } else {
+        let q = (l0 * l0 - height * height) / (span * span) - 1.0;
+        (3.0 * q).sqrt().clamp(0.2, 1e6)
+    };
+    let hf = 0.5 * w * span / lambda;
+    let peyrot = (hf > 0.0 && hf.is_finite()).then(|| EndForces {
+        horizontal: hf,
+        vertical_a: 0.5 * w * (height / lambda.tanh() - l0),
+    });
+    [line, peyrot]
+}
+
+fn residual_of(e: &Evaluation, span: f64, height: f64) -> ([f64; 2], f64) {
+    let r = [e.span - span, e.height - height];
+    (r, r[0].hypot(r[1]))
+}
+
+/// The forward problem: end forces of a cable of unstrained length `l0`
+/// whose ends are `span` apart horizontally and `height` apart vertically.
+///
+/// `warm` is an optional starting point (e.g. the previous solution along a
+/// trajectory); the better of it and the built-in guesses is used.
+///
+/// # Errors
+/// [`CableError::InvalidInput`] for NaN/inf input, negative span, non-positive
+/// l0, EA or w, or coincident ends; [`CableError::NotConverged`] if Newton
+/// does not reach the tolerance within `options.max_iterations`.
+pub fn solve(
+    span: f64,
+    height: f64,
+    l0: f64,
+    cable: Cable,
+    warm: Option<EndForces>,
+    options: &SolverOptions,
+) -> Result<Solution> {
+    let cable = validate_geometry(span, height, l0, cable)?;
+    if span == 0.0 {
+        return Ok(Solution {
+            forces: solve_vertical(height, l0, cable),
+            iterations: 0,
+            residual: 0.0,
+        });
+    }
+    let chord = span.hypot(height);
+    // Rounding in the end-point map is a few ulps of l0 and of the chord.
+    let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0.max(chord);
+
+    let mut best: Option<(EndForces, Evaluation, [f64; 2], f64)> = None;
+    let warm =
+        warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
+    let [line, peyrot] = initial_guesses(span, height, l0, cable);
+    for guess in [warm, line, peyrot].into_iter().flatten() {
+        let e = evaluate(guess, l0, cable);
+        let (r, rn) = residual_of(&e, span, height);
+        if rn.is_finite() && best.as_ref().is_none_or(|b| rn < b.3) {
+            best = Some((guess, e, r, rn));
+        }
+        // A good warm start needs no second opinion.
+        if warm.is_some() && rn < 1e-3 * chord {
+            break;
+        }
+    }
+    let Some((mut f, mut e, mut r, mut rn)) = best else {
+        return Err(CableError::NotConverged {
+            iterations: 0,
+            residual: f64::INFINITY,
+        });
+    };
+
+    for iteration in 0..options.max_iterations {
+        if rn <= tol {
+            return Ok(Solution {
+                forces: f,
+                iterations: iteration,
+                residual: rn,
+            });
+        }
+        let [[a, b], [_, d]] = e.compliance;
+        let det = a * d - b * b;
+        if !(det > 0.0 && det.is_finite()) {
+            break;
+        }
+        let dh = -(d * r[0] - b * r[1]) / det;
+        let dv = -(a * r[1] - b * r[0]) / det;
+        // Keep H > 0: never let one step cut it by more than 10x.
+        let mut alpha = if f.horizontal + dh < 0.1 * f.horizontal {
+            0.9 * f.horizontal / -dh
+        } else {
+            1.0
+        };
+        let mut accepted = false;
+        for _ in 0..40 {
+            let trial = EndForces {
+                horizontal: f.horizontal + alpha * dh,
+                vertical_a: f.vertical_a + alpha * dv,
+            };
+            let et = evaluate(trial, l0, cable);
+            let (rt, rtn) = residual_of(&et, span, height);
+            if rtn.is_finite() && rtn < (1.0 - 1e-4 * alpha) * rn {
+                f = trial;
+                e = et;
+                r = rt;
+                rn = rtn;
+                accepted = true;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            // At the rounding floor no step can reduce the residual further.
+            if rn <= 1e3 * tol {
+                return Ok(Solution {
+                    forces: f,
+                    iterations: iteration,
+                    residual: rn,
+                });
+            }
+            return Err(CableError::NotConverged {
+                iterations: iteration,
+                residual: rn,
+            });
+        }
+    }
+    if rn <= tol {
+        return Ok(Solution {
+            forces: f,
+            iterations: options.max_iterations,
+            residual: rn,
+        });
+    }
+    Err(CableError::NotConverged {
+        iterations: options.max_iterations,
+        residual: rn,
+    })
+}
+
+/// Tension and angle at both ends of a cable under given end forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndTensions {
+    /// Tension magnitude at A (N).
+    pub tension_a: f64,
+    /// Tension magnitude at B (N).
+    pub tension_b: f64,
+    /// Angle of the cable tangent above the horizontal at A, direction A -> B (rad).
+    pub angle_a: f64,
+    /// Angle of the cable tangent above the horizontal at B, direction A -> B (rad).
+    pub angle_b: f64,
+}
+
+/// Tensions and tangent angles at both ends.
+#[must_use]
+pub fn end_tensions(forces: EndForces, l0: f64, cable: Cable) -> EndTensions {
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + cable.w * l0;
+    EndTensions {
+        tension_a: hf.hypot(va),
+        tension_b: hf.hypot(vb),
+        angle_a: va.atan2(hf),
+        angle_b: vb.atan2(hf),
+    }
+}
+
+/// Stretched (strained) arc length of the cable (m):
+/// l = l0 + (1/EA) * integral of T ds.
+#[must_use]
+pub fn stretched_length(forces: EndForces, l0: f64, cable: Cable) -> f64 {
+    let Cable { ea, w } = cable;
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + w * l0;
+    let ta = hf.hypot(va);
+    let tb = hf.hypot(vb);
+    // integral of T ds = (1/2) [(V_B T_B - V_A T_A) / w + H^2 (asinh diff) / w]
+    let vt = if va * vb > 0.0 {
+        l0 * (va + vb) * (hf * hf + va * va + vb * vb) / (vb * tb + va * ta)
+    } else {
+        (vb * tb - va * ta) / w
+    };
+    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, l0, w);
+    let h2ax = if hf > 0.0 { hf * hf * ax } else { 0.0 };
+    l0 + 0.5 * (vt + h2ax) / ea
+}
+
+/// `n` points (x, z) of the strained profile, from A (0, 0) to B (L, h),
+/// equally spaced in unstrained arc length; x along the horizontal A -> B.
+///
+/// # Errors
+/// [`CableError::InvalidInput`] as for [`shape`], or if `n < 2`.
+pub fn profile(forces: EndForces, l0: f64, cable: Cable, n: usize) -> Result<Vec<[f64; 2]>> {
+    shape(forces, l0, cable)?;
+    if n < 2 {
+        return Err(CableError::InvalidInput {
+            name: "n",
+            value: n as f64,
+            reason: "a profile needs at least 2 points",
+        });
+    }
+    let mut out = Vec::with_capacity(n);
+    out.push([0.0, 0.0]);
+    for k in 1..n {
+        let s = l0 * k as f64 / (n - 1) as f64;
+        let e = evaluate(forces, s, cable);
+        out.push([e.span, e.height]);
+    }
+    Ok(out)
+}

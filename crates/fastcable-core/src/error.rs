@@ -1,0 +1,93 @@
+//! The one error type of the core crate.
+
+/// Why a computation refused to give an answer.
+///
+/// Every public function of the crate returns `Result<_, CableError>`; none
+/// panics on bad input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CableError {
+    /// An argument is NaN, infinite, out of its physical range or otherwise
+    /// unusable.
+    #[error("invalid input: {name} = {value} ({reason})")]
+    InvalidInput {
+        /// Name of the offending argument or field.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// An iterative solve stopped before meeting its tolerance.
+    #[error("solver did not converge after {iterations} iterations (residual {residual:.3e})")]
+    NotConverged {
+        /// Iterations performed.
+        iterations: u32,
+        /// Residual at the last iterate (m for cable geometry, scaled for statics).
+        residual: f64,
+    },
+    /// The requested pose or lengths need a cable to push or go slack.
+    #[error("cable index {cable} would be slack or compressed (tension {tension:.6e} N)")]
+    SlackCable {
+        /// 0-based index of the offending cable (cable `cable + 1` in the paper's numbering).
+        cable: usize,
+        /// The tension the statics asked of it (N); non-positive.
+        tension: f64,
+    },
+    /// FK converged to a pose with the platform upside down (tilt > 90 deg).
+    #[error(
+        "forward kinematics reached a flipped platform (tilt {tilt:.3} rad); give a better guess"
+    )]
+    Flipped {
+        /// Angle between the platform normal and the vertical (rad).
+        tilt: f64,
+    },
+    /// The wrench matrix or a Jacobian is singular at this configuration.
+    #[error("singular configuration: {what}")]
+    Singular {
+        /// Which matrix is singular.
+        what: &'static str,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, CableError>;
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CableError::InvalidInput {
+            name,
+            value,
+            reason: "must be finite",
+        })
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CableError::InvalidInput {
+            name,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(CableError::InvalidInput {
+            name,
+            value,
+            reason: "must be finite and >= 0",
+        })
+    }
+}

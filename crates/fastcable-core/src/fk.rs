@@ -1,0 +1,283 @@
+//! Forward kinematics: six unstrained lengths -> the static equilibrium pose
+//! of the platform, with the cable forces; and the platform's stiffness.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::catenary::EndForces;
+use crate::error::{positive, CableError, Result};
+use crate::force::{cable_force, CableForce, CableModel};
+use crate::geometry::cable_geometry;
+use crate::ik::{validate_pose, wrench_scales, KinematicsOptions};
+use crate::model::{Manipulator, N_CABLES};
+use crate::pose::{euler_rate_matrix, rotation, skew, Pose};
+use crate::statics::{check_tensions, required_wrench, solve6};
+
+/// Per-thread scratch state (Pinocchio's "Data"): warm starts of the
+/// single-cable solves. Results never depend on it beyond the iteration
+/// count; [`Data::reset`] makes a solve independent of the previous one.
+#[derive(Debug, Clone, Default)]
+pub struct Data {
+    warm: [Option<EndForces>; N_CABLES],
+}
+
+impl Data {
+    /// Fresh scratch state.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Forgets all warm starts.
+    pub fn reset(&mut self) {
+        self.warm = [None; N_CABLES];
+    }
+}
+
+/// The answer of FK for one set of lengths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FkSolution {
+    /// Equilibrium pose [x, y, z, alpha, beta, gamma] (m, rad).
+    pub pose: Pose,
+    /// End forces at the platform (H, V_A) (N).
+    pub forces: [EndForces; N_CABLES],
+    /// Newton iterations.
+    pub iterations: u32,
+    /// Final scaled statics residual (dimensionless).
+    pub residual: f64,
+}
+
+struct FkEval {
+    pose: Pose,
+    cables: [CableForce; N_CABLES],
+    statics: Vector6<f64>,
+    merit: f64,
+}
+
+fn validate_lengths(lengths: &[f64; N_CABLES]) -> Result<()> {
+    for l in lengths {
+        positive("lengths", *l)?;
+    }
+    Ok(())
+}
+
+fn evaluate_fk(
+    model: &Manipulator,
+    kind: CableModel,
+    lengths: &[f64; N_CABLES],
+    q: &Pose,
+    data: &Data,
+    opts: &KinematicsOptions,
+) -> Result<FkEval> {
+    let geometry = cable_geometry(model, q);
+    let cables_props = model.cables();
+    let mut statics = -required_wrench(model);
+    let mut cables = [CableForce {
+        force: Vector3::zeros(),
+        jacobian: Matrix3::zeros(),
+        ends: EndForces::default(),
+        tension: 0.0,
+        iterations: 0,
+    }; N_CABLES];
+    for i in 0..N_CABLES {
+        let g = &geometry[i];
+        if g.chord <= 0.0 {
+            return Err(CableError::InvalidInput {
+                name: "poses",
+                value: g.chord,
+                reason: "a platform anchor coincides with its tower point",
+            });
+        }
+        let cf = cable_force(
+            kind,
+            g,
+            lengths[i],
+            cables_props[i],
+            data.warm[i],
+            &opts.cable,
+        )?;
+        let m = g.lever.cross(&cf.force);
+        statics += Vector6::new(cf.force.x, cf.force.y, cf.force.z, m.x, m.y, m.z);
+        cables[i] = cf;
+    }
+    let (fs, ms) = wrench_scales(model);
+    let merit = (statics.fixed_rows::<3>(0).norm() / fs).powi(2)
+        + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
+    Ok(FkEval {
+        pose: *q,
+        cables,
+        statics,
+        merit,
+    })
+}
+
+/// d(wrench)/d(pose), the pose in [x, y, z, alpha, beta, gamma], at fixed
+/// unstrained lengths, with each cable's forces re-solved (sag included).
+fn wrench_jacobian(model: &Manipulator, ev: &FkEval) -> Matrix6<f64> {
+    let geometry = cable_geometry(model, &ev.pose);
+    // With respect to the twist (dp, dtheta): dA = dp - [r]x dtheta, d(B - A) = -dA.
+    let mut jx = Matrix6::zeros();
+    for (g, cf) in geometry.iter().zip(&ev.cables) {
+        let d = cf.jacobian;
+        let r = skew(&g.lever);
+        let f = skew(&cf.force);
+        let dr = d * r;
+        let rd = r * d;
+        let mut fp = jx.fixed_view_mut::<3, 3>(0, 0);
+        fp -= d;
+        let mut ft = jx.fixed_view_mut::<3, 3>(0, 3);
+        ft += dr;
+        let mut mp = jx.fixed_view_mut::<3, 3>(3, 0);
+        mp -= rd;
+        let mut mt = jx.fixed_view_mut::<3, 3>(3, 3);
+        mt += f * r + rd * r;
+    }
+    let e = euler_rate_matrix(&ev.pose);
+    let mut t = Matrix6::identity();
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
+    jx * t
+}
+
+/// The platform's 6x6 stiffness matrix at fixed unstrained lengths:
+/// `K = -d(wrench)/d(q)`, the wrench (N, N m about O') of the cables on the
+/// platform and q = [x, y, z, alpha, beta, gamma]; the sag and stretch of
+/// every cable are included (for the catenary model). At an equilibrium pose
+/// this is the restoring stiffness a control engineer asks for.
+///
+/// # Errors
+/// Input validation and single-cable solve errors.
+pub fn stiffness(
+    model: &Manipulator,
+    kind: CableModel,
+    pose: &Pose,
+    lengths: &[f64; N_CABLES],
+    opts: &KinematicsOptions,
+) -> Result<[[f64; 6]; 6]> {
+    validate_pose(pose)?;
+    validate_lengths(lengths)?;
+    let ev = evaluate_fk(model, kind, lengths, pose, &Data::new(), opts)?;
+    let k = -wrench_jacobian(model, &ev);
+    Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
+}
+
+/// The net wrench (N, N m about O') that cables of the given unstrained
+/// lengths and the platform's weight exert on the platform at `pose`; zero
+/// at an equilibrium.
+///
+/// # Errors
+/// Input validation and single-cable solve errors.
+pub fn net_wrench(
+    model: &Manipulator,
+    kind: CableModel,
+    pose: &Pose,
+    lengths: &[f64; N_CABLES],
+    opts: &KinematicsOptions,
+) -> Result<[f64; 6]> {
+    validate_pose(pose)?;
+    validate_lengths(lengths)?;
+    let ev = evaluate_fk(model, kind, lengths, pose, &Data::new(), opts)?;
+    Ok(std::array::from_fn(|i| ev.statics[i]))
+}
+
+/// FK: the equilibrium pose of the platform hung on cables of unstrained
+/// lengths `lengths`, by damped Newton on the pose, each cable's forces
+/// solved exactly at every iterate.
+///
+/// Starts from `guess`, or else from the model's home pose (the catenary
+/// model first runs the line model's FK from there). Returns the hanging,
+/// upright solution continuous with the start.
+///
+/// # Errors
+/// [`CableError::InvalidInput`] for non-positive or non-finite lengths or a
+/// non-finite guess; [`CableError::NotConverged`] if Newton stalls;
+/// [`CableError::Flipped`] if it ends upside down;
+/// [`CableError::SlackCable`] if a straight cable ends in compression.
+pub fn fk(
+    model: &Manipulator,
+    kind: CableModel,
+    lengths: &[f64; N_CABLES],
+    guess: Option<&Pose>,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+) -> Result<FkSolution> {
+    validate_lengths(lengths)?;
+    let start = match guess {
+        Some(g) => {
+            validate_pose(g)?;
+            *g
+        }
+        None => match kind {
+            CableModel::Line => *model.home(),
+            CableModel::Catenary => fk(
+                model,
+                CableModel::Line,
+                lengths,
+                None,
+                &mut Data::new(),
+                opts,
+            )
+            .map_or(*model.home(), |s| s.pose),
+        },
+    };
+    let mut ev = evaluate_fk(model, kind, lengths, &start, data, opts)?;
+    let mut iterations = 0;
+    let converged = loop {
+        if ev.merit == 0.0 {
+            break true;
+        }
+        if iterations >= opts.max_iterations {
+            break false;
+        }
+        iterations += 1;
+        let jq = wrench_jacobian(model, &ev);
+        let dq = solve6(&jq, &(-ev.statics), "FK Jacobian")?;
+        // Bound one step to 0.5 m and 0.2 rad: Newton stays on the branch it starts on.
+        let lin = dq.fixed_rows::<3>(0).amax() / 0.5;
+        let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
+        let dq = dq / lin.max(ang).max(1.0);
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let trial: Pose = std::array::from_fn(|i| ev.pose[i] + alpha * dq[i]);
+            if let Ok(et) = evaluate_fk(model, kind, lengths, &trial, data, opts) {
+                if et.merit.is_finite() && et.merit < (1.0 - 1e-4 * alpha) * ev.merit {
+                    accepted = Some(et);
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        let Some(et) = accepted else {
+            // No step reduces the residual: at the rounding floor, or stuck.
+            break ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance;
+        };
+        ev = et;
+        for (w, c) in data.warm.iter_mut().zip(&ev.cables) {
+            *w = Some(c.ends);
+        }
+        let step = (alpha * dq).amax();
+        if step <= opts.step_tolerance && ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance {
+            break true;
+        }
+    };
+    if !converged {
+        return Err(CableError::NotConverged {
+            iterations,
+            residual: ev.merit.sqrt(),
+        });
+    }
+    let r = rotation(&ev.pose);
+    if r[(2, 2)] <= 0.0 {
+        return Err(CableError::Flipped {
+            tilt: r[(2, 2)].clamp(-1.0, 1.0).acos(),
+        });
+    }
+    if kind == CableModel::Line {
+        let t: Vec<f64> = ev.cables.iter().map(|c| c.tension).collect();
+        check_tensions(&t)?;
+    }
+    Ok(FkSolution {
+        pose: ev.pose,
+        forces: ev.cables.map(|c| c.ends),
+        iterations,
+        residual: ev.merit.sqrt(),
+    })
+}

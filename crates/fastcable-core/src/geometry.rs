@@ -1,0 +1,62 @@
+//! Where each cable runs at a given pose: anchor points, spans, heights.
+
+use nalgebra::Vector3;
+
+use crate::model::{Manipulator, N_CABLES};
+use crate::pose::{position, rotation, Pose};
+
+/// The geometry of one cable at one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableGeometry {
+    /// Platform anchor A in the inertial frame (m).
+    pub anchor: Vector3<f64>,
+    /// Lever arm A - O' in the inertial frame (m).
+    pub lever: Vector3<f64>,
+    /// B - A (m).
+    pub chord_vector: Vector3<f64>,
+    /// Horizontal span L = |(B - A)_xy| (m).
+    pub span: f64,
+    /// Height h = z_B - z_A (m).
+    pub height: f64,
+    /// Chord |B - A| (m).
+    pub chord: f64,
+    /// Horizontal unit vector from A towards B (x-axis if the cable is vertical).
+    pub direction: Vector3<f64>,
+}
+
+impl CableGeometry {
+    /// Geometry of a cable from platform anchor `anchor` (lever arm `lever`) to tower point `tower`.
+    #[must_use]
+    pub fn new(anchor: Vector3<f64>, lever: Vector3<f64>, tower: &Vector3<f64>) -> Self {
+        let d = tower - anchor;
+        let span = d.x.hypot(d.y);
+        let direction = if span > 0.0 {
+            Vector3::new(d.x / span, d.y / span, 0.0)
+        } else {
+            Vector3::x()
+        };
+        Self {
+            anchor,
+            lever,
+            chord_vector: d,
+            span,
+            height: d.z,
+            chord: d.norm(),
+            direction,
+        }
+    }
+}
+
+/// The geometry of all six cables at pose `q`.
+#[must_use]
+pub fn cable_geometry(model: &Manipulator, q: &Pose) -> [CableGeometry; N_CABLES] {
+    let r = rotation(q);
+    let p = position(q);
+    let points = model.platform_points();
+    let towers = model.towers();
+    let attachment = model.attachment();
+    std::array::from_fn(|i| {
+        let lever = r * points[attachment[i]];
+        CableGeometry::new(lever + p, lever, &towers[i])
+    })
+}

@@ -1,0 +1,42 @@
+//! Poses `q = [x, y, z, alpha, beta, gamma]` and their rotations
+//! `R = Rz(gamma) Ry(beta) Rx(alpha)` (conventions.md).
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// A platform pose: position of O' (m) and Z-Y-X Euler angles (rad).
+pub type Pose = [f64; 6];
+
+/// Position part of a pose (m).
+#[must_use]
+pub fn position(q: &Pose) -> Vector3<f64> {
+    Vector3::new(q[0], q[1], q[2])
+}
+
+/// Rotation matrix `Rz(gamma) @ Ry(beta) @ Rx(alpha)` of a pose.
+#[must_use]
+pub fn rotation(q: &Pose) -> Matrix3<f64> {
+    // nalgebra's from_euler_angles(roll, pitch, yaw) is exactly Rz(yaw) Ry(pitch) Rx(roll).
+    Rotation3::from_euler_angles(q[3], q[4], q[5]).into_inner()
+}
+
+/// The matrix E with `omega = E [alpha', beta', gamma']`: the columns are the
+/// spatial axes of the three elementary rotations.
+#[must_use]
+pub fn euler_rate_matrix(q: &Pose) -> Matrix3<f64> {
+    let (sb, cb) = q[4].sin_cos();
+    let (sg, cg) = q[5].sin_cos();
+    Matrix3::new(cg * cb, -sg, 0.0, sg * cb, cg, 0.0, -sb, 0.0, 1.0)
+}
+
+/// Z-Y-X Euler angles of a rotation matrix, alpha, beta, gamma (rad).
+#[must_use]
+pub fn euler_angles(r: &Matrix3<f64>) -> [f64; 3] {
+    let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(*r).euler_angles();
+    [roll, pitch, yaw]
+}
+
+/// Skew-symmetric cross-product matrix: `skew(a) * b = a x b`.
+#[must_use]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
