@@ -1,0 +1,37 @@
+"""The exceptions fastcable raises, and the per-row status codes of batches.
+
+* ``ValueError``: invalid input; ``.argument`` and ``.value`` name it.
+* :class:`ConvergenceError` (a ``RuntimeError``): a solve did not converge;
+  ``.iterations`` and ``.residual`` say how far it got.
+* :class:`SlackCableError` (a ``ValueError``): the pose or lengths need a
+  slack or compressed cable; ``.cable`` is its 0-based index, ``.tension``
+  the tension asked of it (N).
+* :class:`SingularConfigurationError` (a ``ValueError``): the wrench matrix
+  is singular there.
+
+Every exception raised by a batch also carries ``.row``, the index of the
+first failing row.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+from fastcable._core import ConvergenceError, SingularConfigurationError, SlackCableError
+
+__all__ = [
+    "STATUS",
+    "ConvergenceError",
+    "SingularConfigurationError",
+    "SlackCableError",
+]
+
+#: Per-row status codes of ``on_error="mask"`` batches.
+STATUS: Final[dict[int, str]] = {
+    0: "ok",
+    1: "invalid input",
+    2: "not converged",
+    3: "slack cable",
+    4: "singular configuration",
+    5: "other error",
+}

@@ -1,0 +1,236 @@
+"""One cable: Irvine's elastic catenary and the straight elastic line.
+
+Notation (conventions.md): the cable runs from its lower end A (the platform)
+to its upper end B (the tower); ``span`` L >= 0 is the horizontal distance,
+``height`` h = z_B - z_A, ``l0`` the unstrained length, ``ea`` the axial
+stiffness EA0 (N), ``w`` the weight per unstrained metre (N/m). ``H`` is the
+horizontal tension and ``V_A`` the vertical force of the cable on A (N,
+positive up); V_B = V_A + w l0.
+
+Every function broadcasts its array arguments like a numpy ufunc, returns
+float64, and gives numpy scalars for scalar input.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from fastcable import _core
+from fastcable._arrays import OnError, as_float_array, raise_errors
+
+__all__ = [
+    "CatenarySolution",
+    "EndTensions",
+    "catenary_end_tensions",
+    "catenary_forces",
+    "catenary_profile",
+    "catenary_shape",
+    "catenary_solve",
+    "line_tension",
+    "line_unstrained_length",
+]
+
+Float = npt.NDArray[np.float64]
+
+
+def _broadcast(names: tuple[str, ...], *args: npt.ArrayLike) -> tuple[tuple[int, ...], list[Float]]:
+    arrays = [as_float_array(a, n) for a, n in zip(args, names, strict=True)]
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(names, arrays, strict=True))
+        raise ValueError(f"arguments do not broadcast together: {shapes}") from None
+    flat = [np.ascontiguousarray(np.broadcast_to(a, shape).ravel()) for a in arrays]
+    return shape, flat
+
+
+def _shaped(a: Float, shape: tuple[int, ...]) -> Float:
+    out: Float = a.reshape(shape)[()]
+    return out
+
+
+@dataclass(frozen=True)
+class CatenarySolution:
+    """Forces and solver report of :func:`catenary_solve`; arrays of the broadcast shape.
+
+    Attributes
+    ----------
+    H, V_A : ndarray
+        Horizontal tension and vertical force at A (N); NaN in failed rows.
+    iterations : ndarray of uint32
+        Newton iterations per cable.
+    residual : ndarray
+        Final geometric residual (m).
+    status : ndarray of int8
+        0 where solved, else a code of ``fastcable.STATUS``.
+    """
+
+    H: Float
+    V_A: Float
+    iterations: npt.NDArray[np.uint32]
+    residual: Float
+    status: npt.NDArray[np.int8]
+
+    @property
+    def ok(self) -> npt.NDArray[np.bool_]:
+        """True where the cable was solved."""
+        return np.asarray(self.status == 0)
+
+
+def catenary_solve(
+    span: npt.ArrayLike,
+    height: npt.ArrayLike,
+    l0: npt.ArrayLike,
+    ea: npt.ArrayLike,
+    w: npt.ArrayLike,
+    *,
+    tolerance: float = 1e-12,
+    max_iterations: int = 100,
+    on_error: OnError = "raise",
+) -> CatenarySolution:
+    """Solve the elastic catenary's forward problem with its solver report.
+
+    Parameters
+    ----------
+    span, height, l0, ea, w : array_like
+        Broadcast together. m, m, m, N, N/m.
+    tolerance : float
+        Geometric residual tolerance relative to the chord.
+    max_iterations : int
+        Bound on Newton iterations per cable.
+    on_error : {"raise", "mask"}
+        ``"raise"``: the first failed cable raises (with ``.row``, its flat
+        index); ``"mask"``: failed cables get NaN and a non-zero ``status``.
+
+    Raises
+    ------
+    ValueError
+        Invalid input (NaN, inf, span < 0, l0, ea or w <= 0, coincident ends).
+    ConvergenceError
+        Newton did not converge.
+    """
+    shape, (s, h, l, e, ww) = _broadcast(("span", "height", "l0", "ea", "w"), span, height, l0, ea, w)
+    if not (np.isfinite(tolerance) and tolerance > 0):
+        raise ValueError(f"tolerance must be finite and > 0, got {tolerance}")
+    if max_iterations < 1:
+        raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
+    hh, va, its, res, status = _core.catenary_forces(
+        s,
+        h,
+        l,
+        e,
+        ww,
+        tolerance=float(tolerance),
+        max_iterations=int(max_iterations),
+        raise_errors=raise_errors(on_error),
+    )
+    return CatenarySolution(
+        H=hh.reshape(shape),
+        V_A=va.reshape(shape),
+        iterations=its.reshape(shape),
+        residual=res.reshape(shape),
+        status=status.reshape(shape),
+    )
+
+
+def catenary_forces(
+    span: npt.ArrayLike,
+    height: npt.ArrayLike,
+    l0: npt.ArrayLike,
+    ea: npt.ArrayLike,
+    w: npt.ArrayLike,
+    *,
+    tolerance: float = 1e-12,
+    max_iterations: int = 100,
+    on_error: OnError = "raise",
+) -> tuple[Float, Float]:
+    """End forces ``(H, V_A)`` (N) of elastic catenaries with the given geometry.
+
+    Parameters are those of :func:`catenary_solve`; the result has their
+    broadcast shape.
+
+    Examples
+    --------
+    >>> import fastcable as fc
+    >>> H, V_A = fc.catenary_forces(19.57, 9.6, 21.8, 8.0425e6, 5.047)
+    """
+    sol = catenary_solve(
+        span,
+        height,
+        l0,
+        ea,
+        w,
+        tolerance=tolerance,
+        max_iterations=max_iterations,
+        on_error=on_error,
+    )
+    return sol.H[()], sol.V_A[()]
+
+
+def catenary_shape(
+    H: npt.ArrayLike,
+    V_A: npt.ArrayLike,
+    l0: npt.ArrayLike,
+    ea: npt.ArrayLike,
+    w: npt.ArrayLike,
+    *,
+    on_error: OnError = "raise",
+) -> tuple[Float, Float]:
+    """Span and height ``(L, h)`` (m) of cables under end forces ``H``, ``V_A`` (N).
+
+    Raises ``ValueError`` for H < 0, non-finite V_A, or l0, ea, w <= 0.
+    """
+    shape, (hh, va, l, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
+    span, height, _ = _core.catenary_shape(hh, va, l, e, ww, raise_errors=raise_errors(on_error))
+    return _shaped(span, shape), _shaped(height, shape)
+
+
+@dataclass(frozen=True)
+class EndTensions:
+    """Tensions (N), tangent angles above the horizontal (rad, direction A -> B)
+    and stretched length (m) of cables; arrays of the broadcast shape."""
+
+    tension_a: Float
+    tension_b: Float
+    angle_a: Float
+    angle_b: Float
+    stretched_length: Float
+
+
+def catenary_end_tensions(
+    H: npt.ArrayLike,
+    V_A: npt.ArrayLike,
+    l0: npt.ArrayLike,
+    ea: npt.ArrayLike,
+    w: npt.ArrayLike,
+) -> EndTensions:
+    """Tension and tangent angle at both ends, and the stretched arc length."""
+    shape, (hh, va, l, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
+    ta, tb, aa, ab, sl = _core.catenary_ends(hh, va, l, e, ww)
+    return EndTensions(*(_shaped(x, shape) for x in (ta, tb, aa, ab, sl)))
+
+
+def catenary_profile(H: float, V_A: float, l0: float, ea: float, w: float, n: int = 101) -> Float:
+    """``n`` points (x, z) (m) of one cable's strained profile, shape (n, 2).
+
+    From A at (0, 0) to B at (L, h), equally spaced in unstrained arc length,
+    x horizontal towards B.
+    """
+    return _core.catenary_profile(float(H), float(V_A), float(l0), float(ea), float(w), int(n))
+
+
+def line_tension(chord: npt.ArrayLike, l0: npt.ArrayLike, ea: npt.ArrayLike) -> Float:
+    """Tension (N) of a straight massless elastic cable: T = EA (chord - l0) / l0."""
+    c, l, e = (as_float_array(x, n) for x, n in ((chord, "chord"), (l0, "l0"), (ea, "ea")))
+    out: Float = (e * (c - l) / l)[()]
+    return out
+
+
+def line_unstrained_length(chord: npt.ArrayLike, tension: npt.ArrayLike, ea: npt.ArrayLike) -> Float:
+    """Unstrained length (m) carrying ``tension`` over ``chord``: l0 = chord / (1 + T / EA)."""
+    c, t, e = (as_float_array(x, n) for x, n in ((chord, "chord"), (tension, "tension"), (ea, "ea")))
+    out: Float = (c / (1.0 + t / e))[()]
+    return out

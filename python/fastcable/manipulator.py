@@ -1,0 +1,312 @@
+"""The six-cable manipulator: inverse and forward kinematics, statics, stiffness.
+
+Poses are ``q = [x, y, z, alpha, beta, gamma]`` (m, rad) with
+``R = Rz(gamma) @ Ry(beta) @ Rx(alpha)``; every per-cable array is ordered
+i = 1..6. Methods take one row (6,) or a batch (n, 6) and answer in the same
+shape; batches run in parallel in Rust with the GIL released, and their
+results do not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from fastcable import _core
+from fastcable._arrays import OnError, as_rows6, check_cable, raise_errors
+from fastcable.config import fast_config, load_toml, resolve, with_overrides
+
+__all__ = ["FkResult", "IkResult", "Manipulator", "fast_model"]
+
+Float = npt.NDArray[np.float64]
+
+
+def _out(a: npt.NDArray[Any], single: bool) -> npt.NDArray[Any]:
+    return a[0] if single else a
+
+
+@dataclass(frozen=True)
+class IkResult:
+    """Inverse kinematics at one pose (arrays (6,)) or n poses ((n, 6), (n,)).
+
+    Attributes
+    ----------
+    lengths : ndarray
+        Unstrained cable lengths l0 (m).
+    H, V_A : ndarray
+        Horizontal tension and vertical force at the platform (N). For the
+        line model H = T L / l and V_A = T h / l.
+    span, height, chord : ndarray
+        Horizontal span L, height h = z_B - z_A and chord |B - A| (m).
+    iterations : ndarray or int
+        Newton iterations (0 for the direct line model).
+    residual : ndarray or float
+        Final scaled residual (dimensionless).
+    status : ndarray of int8 or int
+        0 where solved, else a code of ``fastcable.STATUS`` (``on_error="mask"``).
+    """
+
+    lengths: Float
+    H: Float
+    V_A: Float
+    span: Float
+    height: Float
+    chord: Float
+    iterations: npt.NDArray[np.uint32]
+    residual: Float
+    status: npt.NDArray[np.int8]
+
+    @property
+    def tension(self) -> Float:
+        """Tension at the platform end (N): sqrt(H^2 + V_A^2)."""
+        return np.hypot(self.H, self.V_A)
+
+    @property
+    def ok(self) -> npt.NDArray[np.bool_]:
+        """True where the pose was solved."""
+        return np.asarray(self.status == 0)
+
+
+@dataclass(frozen=True)
+class FkResult:
+    """Forward kinematics of one length set or n of them.
+
+    Attributes
+    ----------
+    poses : ndarray
+        Equilibrium poses [x, y, z, alpha, beta, gamma] (m, rad); NaN where failed.
+    H, V_A : ndarray
+        End forces at the platform (N).
+    iterations : ndarray or int
+        Newton iterations.
+    residual : ndarray or float
+        Final scaled statics residual.
+    status : ndarray of int8 or int
+        0 where solved, else a code of ``fastcable.STATUS``.
+    """
+
+    poses: Float
+    H: Float
+    V_A: Float
+    iterations: npt.NDArray[np.uint32]
+    residual: Float
+    status: npt.NDArray[np.int8]
+
+    @property
+    def converged(self) -> npt.NDArray[np.bool_]:
+        """True where FK converged."""
+        return np.asarray(self.status == 0)
+
+    ok = converged
+
+
+class Manipulator:
+    """A six-cable parallel manipulator with heavy elastic cables.
+
+    Build one with :func:`fast_model`, :meth:`from_dict` or :meth:`from_toml`.
+    Instances are immutable and may be shared between threads.
+
+    Attributes
+    ----------
+    towers : (6, 3) ndarray
+        Tower points B_i (m).
+    platform_points : (k, 3) ndarray
+        Platform points a_j (m), platform frame.
+    attachment : (6,) ndarray of int
+        0-based platform point of each cable.
+    ea, w : (6,) ndarray
+        Axial stiffness EA0 (N) and weight per unstrained metre (N/m).
+    mass, gravity : float
+        Platform mass (kg), g (m/s^2).
+    home : (6,) ndarray
+        FK's default starting pose.
+    config : dict
+        The configuration it was built from.
+    """
+
+    def __init__(self, config: Mapping[str, Any], *, source: str = "config") -> None:
+        r = resolve(config, source)
+        self.config = r.raw
+        self.towers = r.towers
+        self.platform_points = r.platform_points
+        self.attachment = r.attachment
+        self.ea = r.ea
+        self.w = r.w
+        self.mass = r.mass
+        self.gravity = r.gravity
+        self.home = r.home
+        for a in (self.towers, self.platform_points, self.attachment, self.ea, self.w, self.home):
+            a.flags.writeable = False
+        try:
+            self._core = _core.Model(
+                np.ascontiguousarray(self.towers),
+                np.ascontiguousarray(self.platform_points),
+                [int(i) for i in self.attachment],
+                self.ea.tolist(),
+                self.w.tolist(),
+                self.mass,
+                self.gravity,
+                self.home.tolist(),
+            )
+        except ValueError as exc:
+            raise ValueError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_dict(cls, config: Mapping[str, Any]) -> Manipulator:
+        """A manipulator from a configuration dict (the sections of ``data/fast.toml``)."""
+        return cls(config, source="config dict")
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Manipulator:
+        """A manipulator from a TOML file (the sections of ``data/fast.toml``)."""
+        return cls(load_toml(path), source=str(path))
+
+    @property
+    def weight(self) -> float:
+        """Platform weight m g (N)."""
+        return self.mass * self.gravity
+
+    def __repr__(self) -> str:
+        return (
+            f"Manipulator(mass={self.mass} kg, EA={self.ea[0]:.6g} N, w={self.w[0]:.6g} N/m, "
+            f"{len(self.platform_points)} platform points)"
+        )
+
+    def ik(
+        self,
+        poses: npt.ArrayLike,
+        cable: str = "catenary",
+        *,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
+        max_iterations: int = 60,
+    ) -> IkResult:
+        """Inverse kinematics: the unstrained lengths that hold the platform at ``poses``.
+
+        Parameters
+        ----------
+        poses : array_like, (6,) or (n, 6)
+            [x, y, z, alpha, beta, gamma] (m, rad).
+        cable : {"catenary", "line"}
+            Cable model: Irvine's elastic catenary (exact) or the straight line.
+        on_error : {"raise", "mask"}
+            Raise for the first failed row (``.row`` says which), or mark failed
+            rows with NaN and a non-zero ``status``.
+        tolerance : float
+            Relative tolerance of the cable equations.
+        max_iterations : int
+            Bound on Newton iterations.
+
+        Raises
+        ------
+        ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
+        """
+        q, single = as_rows6(poses, "poses")
+        out = self._core.ik(
+            q,
+            check_cable(cable),
+            tolerance=float(tolerance),
+            max_iterations=int(max_iterations),
+            raise_errors=raise_errors(on_error),
+        )
+        return IkResult(*(_out(a, single) for a in out))
+
+    def fk(
+        self,
+        lengths: npt.ArrayLike,
+        cable: str = "catenary",
+        guess: npt.ArrayLike | None = None,
+        *,
+        sequence: bool = False,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
+        max_iterations: int = 60,
+    ) -> FkResult:
+        """Forward kinematics: where the platform hangs on cables of unstrained ``lengths``.
+
+        Parameters
+        ----------
+        lengths : array_like, (6,) or (n, 6)
+            Unstrained lengths l0 (m).
+        cable : {"catenary", "line"}
+            Cable model.
+        guess : array_like, (6,) or (n, 6), optional
+            Starting pose(s). Default: the line model's FK from the model's
+            home pose (for the catenary), the home pose (for the line).
+        sequence : bool
+            Treat rows as an ordered trajectory: each row starts from the
+            previous row's solution (serial). Otherwise rows are independent
+            and run in parallel.
+        on_error, tolerance, max_iterations
+            As for :meth:`ik`.
+
+        Raises
+        ------
+        ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
+        """
+        lengths_2d, single = as_rows6(lengths, "lengths")
+        if guess is None:
+            g = np.zeros((0, 6))
+        else:
+            g, _ = as_rows6(guess, "guess")
+        out = self._core.fk(
+            lengths_2d,
+            check_cable(cable),
+            g,
+            sequence=bool(sequence),
+            tolerance=float(tolerance),
+            max_iterations=int(max_iterations),
+            raise_errors=raise_errors(on_error),
+        )
+        return FkResult(*(_out(a, single) for a in out))
+
+    def stiffness(
+        self,
+        poses: npt.ArrayLike,
+        lengths: npt.ArrayLike | None = None,
+        cable: str = "catenary",
+    ) -> Float:
+        """The platform's stiffness matrix K = -d(wrench)/d(q) at fixed lengths, (6, 6) or (n, 6, 6).
+
+        The wrench (N, N m about O') is that of the cables and the weight on
+        the platform; q = [x, y, z, alpha, beta, gamma]. Each cable's sag and
+        stretch are included. ``lengths`` default to the IK of ``poses`` (so
+        the poses are equilibria).
+        """
+        q, single = as_rows6(poses, "poses")
+        if lengths is None:
+            lengths_2d = np.atleast_2d(self.ik(q, cable).lengths)
+        else:
+            lengths_2d, _ = as_rows6(lengths, "lengths")
+        k = self._core.stiffness(q, lengths_2d, check_cable(cable)).reshape(-1, 6, 6)
+        return _out(k, single)
+
+    def wrench(self, poses: npt.ArrayLike, lengths: npt.ArrayLike, cable: str = "catenary") -> Float:
+        """Net wrench (N, N m about O') of cables of ``lengths`` plus weight at ``poses``: (6,) or (n, 6).
+
+        Zero at an equilibrium.
+        """
+        q, single = as_rows6(poses, "poses")
+        lengths_2d, _ = as_rows6(lengths, "lengths")
+        return _out(self._core.stiffness(q, lengths_2d, check_cable(cable), wrench=True), single)
+
+
+def fast_model(**overrides: Any) -> Manipulator:
+    """The FAST 40 m similarity model (the paper's Table 1), with keyword overrides.
+
+    Overrides (SI units): ``mass``, ``platform_radius``, ``tower_radius``,
+    ``tower_height``, ``cable_diameter``, ``cable_density``,
+    ``youngs_modulus``, ``gravity``, ``home``; or an explicit geometry with
+    all of ``towers`` (6, 3), ``platform_points`` (k, 3) and ``attachment`` (6,).
+
+    Examples
+    --------
+    >>> import fastcable as fc
+    >>> robot = fc.fast_model(mass=250.0)
+    """
+    return Manipulator(with_overrides(fast_config(), overrides), source="fast_model")
