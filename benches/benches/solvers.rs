@@ -1,1 +1,102 @@
-fn main() {}
+//! Criterion benchmarks of the core solvers on the FAST similarity model.
+//!
+//! `cargo bench -p fastcable-benches` prints the median time of: one
+//! elastic-catenary solve of a FAST-size cable (cold, from the built-in
+//! guesses), catenary and line IK of one pose, catenary and line FK of one
+//! length set, and a 10^5-pose catenary IK batch on 1 and on 2 threads.
+
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use fastcable_core::{batch, catenary, fk, ik, Cable, CableModel, Data, KinematicsOptions, Manipulator, Pose};
+
+fn workspace_poses(n: usize) -> Vec<Pose> {
+    // A deterministic spread over the default workspace (golden-angle spiral).
+    (0..n)
+        .map(|k| {
+            let t = (k as f64 + 0.5) / n as f64;
+            let r = 2.0 * t.sqrt();
+            let phi = k as f64 * 2.399_963_229_728_653;
+            let rc = (4.0 + 0.09) / 0.6;
+            let zc = 8.4 + rc - (rc * rc - r * r).sqrt();
+            let z = zc + ((k * 7919) % 1000) as f64 / 1000.0;
+            let tilt = -(6.0f64).to_radians() * r / 2.0;
+            // small-angle form of the tilt about (-sin phi, cos phi, 0)
+            [
+                r * phi.cos(),
+                r * phi.sin(),
+                z,
+                -tilt * phi.sin(),
+                tilt * phi.cos(),
+                0.0,
+            ]
+        })
+        .collect()
+}
+
+fn single_cable(c: &mut Criterion) {
+    let cable = Cable {
+        ea: 8.0425e6,
+        w: 0.5145 * 9.81,
+    };
+    let opts = catenary::SolverOptions::default();
+    c.bench_function("catenary_solve_fast_cable", |b| {
+        b.iter(|| catenary::solve(black_box(19.57), black_box(9.6), black_box(21.805), cable, None, &opts))
+    });
+}
+
+fn kinematics(c: &mut Criterion) {
+    let m = Manipulator::fast();
+    let opts = KinematicsOptions::default();
+    let q: Pose = [1.2, -0.7, 8.9, 0.02, -0.03, 0.01];
+    let lc = ik::ik(&m, CableModel::Catenary, &q, &opts).unwrap().lengths;
+    let ll = ik::ik(&m, CableModel::Line, &q, &opts).unwrap().lengths;
+    c.bench_function("ik_catenary_pose", |b| {
+        b.iter(|| ik::ik(&m, CableModel::Catenary, black_box(&q), &opts))
+    });
+    c.bench_function("ik_line_pose", |b| {
+        b.iter(|| ik::ik(&m, CableModel::Line, black_box(&q), &opts))
+    });
+    c.bench_function("fk_catenary_pose_default_guess", |b| {
+        b.iter_batched_ref(
+            Data::new,
+            |d| fk::fk(&m, CableModel::Catenary, black_box(&lc), None, d, &opts),
+            BatchSize::SmallInput,
+        )
+    });
+    let near: Pose = [1.19, -0.69, 8.91, 0.021, -0.031, 0.011];
+    c.bench_function("fk_catenary_pose_trajectory_guess", |b| {
+        b.iter_batched_ref(
+            Data::new,
+            |d| fk::fk(&m, CableModel::Catenary, black_box(&lc), Some(&near), d, &opts),
+            BatchSize::SmallInput,
+        )
+    });
+    c.bench_function("fk_line_pose", |b| {
+        b.iter_batched_ref(
+            Data::new,
+            |d| fk::fk(&m, CableModel::Line, black_box(&ll), None, d, &opts),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+fn scaling(c: &mut Criterion) {
+    let m = Manipulator::fast();
+    let opts = KinematicsOptions::default();
+    let poses = workspace_poses(100_000);
+    let mut g = c.benchmark_group("ik_catenary_batch_1e5");
+    g.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        g.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| pool.install(|| batch::ik_batch(&m, CableModel::Catenary, black_box(&poses), &opts)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, single_cable, kinematics, scaling);
+criterion_main!(benches);

@@ -62,14 +62,7 @@ pub fn catenary_solve_batch(
                 ea: get("ea", ea)?,
                 w: get("w", w)?,
             };
-            catenary::solve(
-                span[i],
-                get("height", height)?,
-                get("l0", l0)?,
-                cable,
-                None,
-                options,
-            )
+            catenary::solve(span[i], get("height", height)?, get("l0", l0)?, cable, None, options)
         },
     )
 }

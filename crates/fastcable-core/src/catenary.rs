@@ -102,6 +102,18 @@ pub struct Evaluation {
     pub d_length: [f64; 2],
 }
 
+/// sqrt(a^2 + b^2): the plain formula where it cannot overflow or
+/// underflow (libm's hypot costs a quarter of a solve), hypot elsewhere.
+#[inline]
+pub(crate) fn norm2(a: f64, b: f64) -> f64 {
+    let s = a * a + b * b;
+    if s < 1e300 && s > 1e-300 {
+        s.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// ln(1 + t) / t for t >= 0, exact at t = 0.
 fn ln1p_over(t: f64) -> f64 {
     if t < 1e-8 {
@@ -150,8 +162,8 @@ pub fn evaluate(forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
     let hf = forces.horizontal;
     let va = forces.vertical_a;
     let vb = va + w * l0;
-    let ta = hf.hypot(va);
-    let tb = hf.hypot(vb);
+    let ta = norm2(hf, va);
+    let tb = norm2(hf, vb);
     let tsum = ta + tb;
     let vsum = va + vb;
 
@@ -229,14 +241,28 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
     }
 }
 
-/// Starting points for Newton: the elastic line (taut cables) and Peyrot's
-/// inextensible-catenary estimate (sagging cables).
+/// Starting points for Newton: the elastic parabola (taut and slightly
+/// sagging cables, the FAST case) and Peyrot's inextensible-catenary
+/// estimate (strongly sagging cables).
 fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<EndForces>; 2] {
-    let chord = span.hypot(height);
-    let w = cable.w;
-    let line = {
-        let t = cable.ea * (chord / l0 - 1.0);
-        (t > 0.0).then(|| EndForces {
+    let chord = norm2(span, height);
+    let Cable { ea, w } = cable;
+    // Elastic parabola: the stretched length l0 (1 + T/EA) equals the chord
+    // plus the sag's excess length w^2 L^2 chord / (24 T^2), T the chord
+    // tension. The left side minus the right increases with T: Newton on T
+    // from above the root converges monotonically.
+    let parabola = {
+        let k = w * w * span * span * chord / 24.0;
+        let t_stretch = ea * (chord / l0 - 1.0);
+        let t_sag = if l0 > chord { (k / (l0 - chord)).sqrt() } else { 0.0 };
+        let mut t = t_stretch.max(t_sag).max(f64::MIN_POSITIVE.sqrt());
+        for _ in 0..8 {
+            let f = l0 * (1.0 + t / ea) - chord - k / (t * t);
+            let df = l0 / ea + 2.0 * k / (t * t * t);
+            let next = t - f / df;
+            t = if next > 0.5 * t { next } else { 0.5 * t };
+        }
+        (t.is_finite() && t > 0.0).then(|| EndForces {
             horizontal: t * span / chord,
             vertical_a: t * height / chord - 0.5 * w * l0,
         })
@@ -252,12 +278,12 @@ fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<End
         horizontal: hf,
         vertical_a: 0.5 * w * (height / lambda.tanh() - l0),
     });
-    [line, peyrot]
+    [parabola, peyrot]
 }
 
 fn residual_of(e: &Evaluation, span: f64, height: f64) -> ([f64; 2], f64) {
     let r = [e.span - span, e.height - height];
-    (r, r[0].hypot(r[1]))
+    (r, norm2(r[0], r[1]))
 }
 
 /// The forward problem: end forces of a cable of unstrained length `l0`
@@ -286,22 +312,21 @@ pub fn solve(
             residual: 0.0,
         });
     }
-    let chord = span.hypot(height);
+    let chord = norm2(span, height);
     // Rounding in the end-point map is a few ulps of l0 and of the chord.
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0.max(chord);
 
     let mut best: Option<(EndForces, Evaluation, [f64; 2], f64)> = None;
-    let warm =
-        warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
-    let [line, peyrot] = initial_guesses(span, height, l0, cable);
-    for guess in [warm, line, peyrot].into_iter().flatten() {
+    let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
+    let [parabola, peyrot] = initial_guesses(span, height, l0, cable);
+    for guess in [warm, parabola, peyrot].into_iter().flatten() {
         let e = evaluate(guess, l0, cable);
         let (r, rn) = residual_of(&e, span, height);
         if rn.is_finite() && best.as_ref().is_none_or(|b| rn < b.3) {
             best = Some((guess, e, r, rn));
         }
-        // A good warm start needs no second opinion.
-        if warm.is_some() && rn < 1e-3 * chord {
+        // A good start needs no second opinion.
+        if rn < 1e-4 * chord {
             break;
         }
     }
@@ -414,8 +439,8 @@ pub fn stretched_length(forces: EndForces, l0: f64, cable: Cable) -> f64 {
     let hf = forces.horizontal;
     let va = forces.vertical_a;
     let vb = va + w * l0;
-    let ta = hf.hypot(va);
-    let tb = hf.hypot(vb);
+    let ta = norm2(hf, va);
+    let tb = norm2(hf, vb);
     // integral of T ds = (1/2) [(V_B T_B - V_A T_A) / w + H^2 (asinh diff) / w]
     let vt = if va * vb > 0.0 {
         l0 * (va + vb) * (hf * hf + va * va + vb * vb) / (vb * tb + va * ta)

@@ -35,9 +35,7 @@ pub enum CableError {
         tension: f64,
     },
     /// FK converged to a pose with the platform upside down (tilt > 90 deg).
-    #[error(
-        "forward kinematics reached a flipped platform (tilt {tilt:.3} rad); give a better guess"
-    )]
+    #[error("forward kinematics reached a flipped platform (tilt {tilt:.3} rad); give a better guess")]
     Flipped {
         /// Angle between the platform normal and the vertical (rad).
         tilt: f64,

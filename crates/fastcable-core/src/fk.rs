@@ -6,10 +6,12 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use crate::catenary::EndForces;
 use crate::error::{positive, CableError, Result};
 use crate::force::{cable_force, CableForce, CableModel};
-use crate::geometry::cable_geometry;
+use crate::geometry::{cable_geometry, CableGeometry};
 use crate::ik::{validate_pose, wrench_scales, KinematicsOptions};
 use crate::model::{Manipulator, N_CABLES};
-use crate::pose::{euler_rate_matrix, rotation, skew, Pose};
+use std::f64::consts::PI;
+
+use crate::pose::{euler_angles, euler_rate_matrix, rotation, skew, Pose};
 use crate::statics::{check_tensions, required_wrench, solve6};
 
 /// Per-thread scratch state (Pinocchio's "Data"): warm starts of the
@@ -17,7 +19,27 @@ use crate::statics::{check_tensions, required_wrench, solve6};
 /// count; [`Data::reset`] makes a solve independent of the previous one.
 #[derive(Debug, Clone, Default)]
 pub struct Data {
-    warm: [Option<EndForces>; N_CABLES],
+    warm: [Option<WarmStart>; N_CABLES],
+}
+
+/// A cable's last solution and its sensitivity, to predict the forces at a
+/// nearby geometry to first order.
+#[derive(Debug, Clone, Copy)]
+struct WarmStart {
+    forces: EndForces,
+    span: f64,
+    height: f64,
+    gain: nalgebra::Matrix2<f64>,
+}
+
+impl WarmStart {
+    fn predict(&self, g: &CableGeometry) -> EndForces {
+        let d = self.gain * nalgebra::Vector2::new(g.span - self.span, g.height - self.height);
+        EndForces {
+            horizontal: self.forces.horizontal + d.x,
+            vertical_a: self.forces.vertical_a + d.y,
+        }
+    }
 }
 
 impl Data {
@@ -47,6 +69,7 @@ pub struct FkSolution {
 
 struct FkEval {
     pose: Pose,
+    geometry: [CableGeometry; N_CABLES],
     cables: [CableForce; N_CABLES],
     statics: Vector6<f64>,
     merit: f64,
@@ -74,6 +97,7 @@ fn evaluate_fk(
         force: Vector3::zeros(),
         jacobian: Matrix3::zeros(),
         ends: EndForces::default(),
+        gain: nalgebra::Matrix2::zeros(),
         tension: 0.0,
         iterations: 0,
     }; N_CABLES];
@@ -86,23 +110,17 @@ fn evaluate_fk(
                 reason: "a platform anchor coincides with its tower point",
             });
         }
-        let cf = cable_force(
-            kind,
-            g,
-            lengths[i],
-            cables_props[i],
-            data.warm[i],
-            &opts.cable,
-        )?;
+        let warm = data.warm[i].map(|w| w.predict(g));
+        let cf = cable_force(kind, g, lengths[i], cables_props[i], warm, &opts.cable)?;
         let m = g.lever.cross(&cf.force);
         statics += Vector6::new(cf.force.x, cf.force.y, cf.force.z, m.x, m.y, m.z);
         cables[i] = cf;
     }
     let (fs, ms) = wrench_scales(model);
-    let merit = (statics.fixed_rows::<3>(0).norm() / fs).powi(2)
-        + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
+    let merit = (statics.fixed_rows::<3>(0).norm() / fs).powi(2) + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
     Ok(FkEval {
         pose: *q,
+        geometry,
         cables,
         statics,
         merit,
@@ -111,11 +129,10 @@ fn evaluate_fk(
 
 /// d(wrench)/d(pose), the pose in [x, y, z, alpha, beta, gamma], at fixed
 /// unstrained lengths, with each cable's forces re-solved (sag included).
-fn wrench_jacobian(model: &Manipulator, ev: &FkEval) -> Matrix6<f64> {
-    let geometry = cable_geometry(model, &ev.pose);
+fn wrench_jacobian(ev: &FkEval) -> Matrix6<f64> {
     // With respect to the twist (dp, dtheta): dA = dp - [r]x dtheta, d(B - A) = -dA.
     let mut jx = Matrix6::zeros();
-    for (g, cf) in geometry.iter().zip(&ev.cables) {
+    for (g, cf) in ev.geometry.iter().zip(&ev.cables) {
         let d = cf.jacobian;
         let r = skew(&g.lever);
         let f = skew(&cf.force);
@@ -151,10 +168,10 @@ pub fn stiffness(
     lengths: &[f64; N_CABLES],
     opts: &KinematicsOptions,
 ) -> Result<[[f64; 6]; 6]> {
-    validate_pose(pose)?;
+    validate_pose(pose, "poses")?;
     validate_lengths(lengths)?;
     let ev = evaluate_fk(model, kind, lengths, pose, &Data::new(), opts)?;
-    let k = -wrench_jacobian(model, &ev);
+    let k = -wrench_jacobian(&ev);
     Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
 }
 
@@ -171,7 +188,7 @@ pub fn net_wrench(
     lengths: &[f64; N_CABLES],
     opts: &KinematicsOptions,
 ) -> Result<[f64; 6]> {
-    validate_pose(pose)?;
+    validate_pose(pose, "poses")?;
     validate_lengths(lengths)?;
     let ev = evaluate_fk(model, kind, lengths, pose, &Data::new(), opts)?;
     Ok(std::array::from_fn(|i| ev.statics[i]))
@@ -201,21 +218,18 @@ pub fn fk(
     validate_lengths(lengths)?;
     let start = match guess {
         Some(g) => {
-            validate_pose(g)?;
+            validate_pose(g, "guess")?;
             *g
         }
-        None => match kind {
-            CableModel::Line => *model.home(),
-            CableModel::Catenary => fk(
-                model,
-                CableModel::Line,
-                lengths,
-                None,
-                &mut Data::new(),
-                opts,
-            )
-            .map_or(*model.home(), |s| s.pose),
-        },
+        None => {
+            let seed = geometric_seed(model, lengths);
+            match kind {
+                CableModel::Line => seed,
+                CableModel::Catenary => {
+                    fk(model, CableModel::Line, lengths, Some(&seed), &mut Data::new(), opts).map_or(seed, |s| s.pose)
+                }
+            }
+        }
     };
     let mut ev = evaluate_fk(model, kind, lengths, &start, data, opts)?;
     let mut iterations = 0;
@@ -227,10 +241,10 @@ pub fn fk(
             break false;
         }
         iterations += 1;
-        let jq = wrench_jacobian(model, &ev);
+        let jq = wrench_jacobian(&ev);
         let dq = solve6(&jq, &(-ev.statics), "FK Jacobian")?;
-        // Bound one step to 0.5 m and 0.2 rad: Newton stays on the branch it starts on.
-        let lin = dq.fixed_rows::<3>(0).amax() / 0.5;
+        // Bound one step to 1 m and 0.2 rad: Newton stays on the branch it starts on.
+        let lin = dq.fixed_rows::<3>(0).amax();
         let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
         let dq = dq / lin.max(ang).max(1.0);
         let mut alpha = 1.0;
@@ -250,8 +264,13 @@ pub fn fk(
             break ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance;
         };
         ev = et;
-        for (w, c) in data.warm.iter_mut().zip(&ev.cables) {
-            *w = Some(c.ends);
+        for ((w, c), g) in data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry) {
+            *w = Some(WarmStart {
+                forces: c.ends,
+                span: g.span,
+                height: g.height,
+                gain: c.gain,
+            });
         }
         let step = (alpha * dq).amax();
         if step <= opts.step_tolerance && ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance {
@@ -270,14 +289,63 @@ pub fn fk(
             tilt: r[(2, 2)].clamp(-1.0, 1.0).acos(),
         });
     }
+    let pose = canonical_pose(&ev.pose, &start);
     if kind == CableModel::Line {
         let t: Vec<f64> = ev.cables.iter().map(|c| c.tension).collect();
         check_tensions(&t)?;
     }
     Ok(FkSolution {
-        pose: ev.pose,
+        pose,
         forces: ev.cables.map(|c| c.ends),
         iterations,
         residual: ev.merit.sqrt(),
     })
+}
+
+/// The same orientation with beta in [-pi/2, pi/2] and alpha, gamma within
+/// pi of the reference pose's: the representation continuous with the start.
+fn canonical_pose(q: &Pose, reference: &Pose) -> Pose {
+    let [a, b, g] = euler_angles(&rotation(q));
+    let near = |x: f64, r: f64| x + (2.0 * PI) * ((r - x) / (2.0 * PI)).round();
+    [q[0], q[1], q[2], near(a, reference[3]), b, near(g, reference[5])]
+}
+
+/// A starting pose for FK with no guess: the pose whose chords equal the
+/// unstrained lengths (stretch and sag ignored), by Newton from the model's
+/// home pose. The map from pose to chords is nearly linear over a cable
+/// robot's workspace, so this lands within millimetres of the equilibrium
+/// and on its branch; where it fails, the home pose is returned.
+fn geometric_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> Pose {
+    let mut q = *model.home();
+    for _ in 0..30 {
+        let geometry = cable_geometry(model, &q);
+        let e = euler_rate_matrix(&q);
+        let mut jac = Matrix6::zeros();
+        let mut r = Vector6::zeros();
+        for (i, g) in geometry.iter().enumerate() {
+            let u = g.chord_vector / g.chord;
+            // d chord = -u . (dp + dtheta x lever); dtheta = E d(angles)
+            let rot = -(g.lever.cross(&u)).transpose() * e;
+            jac.fixed_view_mut::<1, 3>(i, 0).copy_from(&(-u.transpose()));
+            jac.fixed_view_mut::<1, 3>(i, 3).copy_from(&rot);
+            r[i] = g.chord - lengths[i];
+        }
+        let Ok(dq) = solve6(&jac, &(-r), "chord Jacobian") else {
+            return *model.home();
+        };
+        let scale = (dq.fixed_rows::<3>(0).amax())
+            .max(dq.fixed_rows::<3>(3).amax() / 0.2)
+            .max(1.0);
+        let dq = dq / scale;
+        for (qi, d) in q.iter_mut().zip(dq.iter()) {
+            *qi += d;
+        }
+        if !q.iter().all(|v| v.is_finite()) {
+            return *model.home();
+        }
+        if dq.amax() < 1e-9 {
+            break;
+        }
+    }
+    q
 }

@@ -2,7 +2,7 @@
 //! ends are, for either cable model; with its derivative, for Newton and for
 //! the stiffness matrix.
 
-use nalgebra::{Matrix2x3, Matrix3, Matrix3x2, Vector3};
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector3};
 
 use crate::catenary::{self, Cable, EndForces, SolverOptions};
 use crate::error::Result;
@@ -28,6 +28,8 @@ pub struct CableForce {
     pub jacobian: Matrix3<f64>,
     /// H and V_A of that force.
     pub ends: EndForces,
+    /// d(H, V_A)/d(L, h), the inverse compliance (N/m); zero for the line model.
+    pub gain: nalgebra::Matrix2<f64>,
     /// Tension at A (N); signed for the line model (negative: compression).
     pub tension: f64,
     /// Inner Newton iterations (0 for the line model).
@@ -62,6 +64,7 @@ pub fn cable_force(
                     horizontal: t * g.span / g.chord,
                     vertical_a: t * g.height / g.chord,
                 },
+                gain: nalgebra::Matrix2::zeros(),
                 tension: t,
                 iterations: 0,
             })
@@ -70,42 +73,42 @@ pub fn cable_force(
             let sol = catenary::solve(g.span, g.height, l0, cable, warm, options)?;
             let f = sol.forces;
             let ev = catenary::evaluate(f, l0, cable);
+            let (jacobian, gain) = catenary_jacobian(g, f, &ev);
             Ok(CableForce {
                 force: g.direction * f.horizontal + Vector3::z() * f.vertical_a,
-                jacobian: catenary_jacobian(g, f, &ev),
+                jacobian,
+                gain,
                 ends: f,
-                tension: f.horizontal.hypot(f.vertical_a),
+                tension: catenary::norm2(f.horizontal, f.vertical_a),
                 iterations: sol.iterations,
             })
         }
     }
 }
 
-/// d(H e + V_A z)/d(B - A) for a catenary in equilibrium.
+/// d(H e + V_A z)/d(B - A) for a catenary in equilibrium, and d(H, V_A)/d(L, h).
 pub(crate) fn catenary_jacobian(
     g: &CableGeometry,
     f: EndForces,
     ev: &catenary::Evaluation,
-) -> Matrix3<f64> {
+) -> (Matrix3<f64>, Matrix2<f64>) {
     let [[a, b], [_, d]] = ev.compliance;
     let det = a * d - b * b;
     let e = g.direction;
     let ixy = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0));
     if g.span > 0.0 && det > 0.0 && det.is_finite() {
         // d(L, h) = P d(B - A); d(H, V) = C^-1 d(L, h); de = (I_xy - e e^T) d(B - A) / L
-        let cinv = nalgebra::Matrix2::new(d, -b, -b, a) / det;
+        let cinv = Matrix2::new(d, -b, -b, a) / det;
         let basis = Matrix3x2::from_columns(&[e, Vector3::z()]);
         let proj = Matrix2x3::new(e.x, e.y, 0.0, 0.0, 0.0, 1.0);
-        basis * cinv * proj + (ixy - e * e.transpose()) * (f.horizontal / g.span)
+        let jac = basis * cinv * proj + (ixy - e * e.transpose()) * (f.horizontal / g.span);
+        (jac, cinv)
     } else {
         // Vertical cable: H = 0, the compliance is diagonal; an infinite
         // horizontal compliance (folded cable) gives no lateral stiffness.
-        let kx = if a.is_finite() && a > 0.0 {
-            1.0 / a
-        } else {
-            0.0
-        };
+        let kx = if a.is_finite() && a > 0.0 { 1.0 / a } else { 0.0 };
         let kz = if d > 0.0 { 1.0 / d } else { 0.0 };
-        ixy * kx + Vector3::z() * Vector3::z().transpose() * kz
+        let jac = ixy * kx + Vector3::z() * Vector3::z().transpose() * kz;
+        (jac, Matrix2::new(kx, 0.0, 0.0, kz))
     }
 }

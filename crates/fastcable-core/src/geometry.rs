@@ -29,7 +29,7 @@ impl CableGeometry {
     #[must_use]
     pub fn new(anchor: Vector3<f64>, lever: Vector3<f64>, tower: &Vector3<f64>) -> Self {
         let d = tower - anchor;
-        let span = d.x.hypot(d.y);
+        let span = crate::catenary::norm2(d.x, d.y);
         let direction = if span > 0.0 {
             Vector3::new(d.x / span, d.y / span, 0.0)
         } else {

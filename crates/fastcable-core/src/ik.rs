@@ -10,7 +10,7 @@ use crate::geometry::{cable_geometry, CableGeometry};
 use crate::line;
 use crate::model::{Manipulator, N_CABLES};
 use crate::pose::Pose;
-use crate::statics::{check_tensions, line_tensions, required_wrench, solve6};
+use crate::statics::{check_tensions, line_tensions, required_wrench, signed_line_tensions, solve6};
 
 /// Options of the kinematics solvers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,9 +68,9 @@ impl IkSolution {
     }
 }
 
-pub(crate) fn validate_pose(q: &Pose) -> Result<()> {
+pub(crate) fn validate_pose(q: &Pose, name: &'static str) -> Result<()> {
     for v in q {
-        finite("poses", *v)?;
+        finite(name, *v)?;
     }
     Ok(())
 }
@@ -100,13 +100,11 @@ fn solution_from(
 /// [`CableError::Singular`] for a singular wrench matrix,
 /// [`CableError::SlackCable`] if a cable would need a non-positive tension.
 pub fn ik_line(model: &Manipulator, q: &Pose) -> Result<IkSolution> {
-    validate_pose(q)?;
+    validate_pose(q, "poses")?;
     let geometry = cable_geometry(model, q);
     let t = line_tensions(model, &geometry)?;
     let cables = model.cables();
-    let lengths = std::array::from_fn(|i| {
-        line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea)
-    });
+    let lengths = std::array::from_fn(|i| line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea));
     let forces = std::array::from_fn(|i| {
         let g = &geometry[i];
         EndForces {
@@ -174,8 +172,7 @@ fn evaluate_ik(
         statics += maps[i] * Vector2::new(s.forces[i].horizontal, s.forces[i].vertical_a);
     }
     let (fs, ms) = wrench_scales(model);
-    merit += (statics.fixed_rows::<3>(0).norm() / fs).powi(2)
-        + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
+    merit += (statics.fixed_rows::<3>(0).norm() / fs).powi(2) + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
     IkEval {
         residual,
         compliance,
@@ -207,13 +204,24 @@ fn wrench_ok(model: &Manipulator, statics: &Vector6<f64>, tol: f64) -> bool {
 /// As [`ik_line`]; [`CableError::SlackCable`] if the catenary statics need a
 /// cable's H to vanish; [`CableError::NotConverged`] if Newton stalls.
 pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> Result<IkSolution> {
-    let seed = ik_line(model, q)?;
+    validate_pose(q, "poses")?;
     let geometry = cable_geometry(model, q);
-    let maps: [nalgebra::Matrix6x2<f64>; N_CABLES] =
-        std::array::from_fn(|i| force_map(&geometry[i]));
+    // Seed from the line model; where it would need a slack cable, from a
+    // small tension instead: sag changes the force directions, so the
+    // catenary, not the line, decides which cable is slack.
+    let floor = 1e-3 * model.weight();
+    let t = signed_line_tensions(model, &geometry)?.map(|t| t.max(floor));
+    let cables = model.cables();
+    let maps: [nalgebra::Matrix6x2<f64>; N_CABLES] = std::array::from_fn(|i| force_map(&geometry[i]));
     let mut s = IkState {
-        forces: seed.forces,
-        lengths: seed.lengths,
+        forces: std::array::from_fn(|i| {
+            let g = &geometry[i];
+            EndForces {
+                horizontal: t[i] * g.span / g.chord,
+                vertical_a: t[i] * g.height / g.chord,
+            }
+        }),
+        lengths: std::array::from_fn(|i| line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea)),
     };
     for g in &geometry {
         if g.span <= 0.0 {
@@ -299,7 +307,7 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
     let h: Vec<f64> = s.forces.iter().map(|f| f.horizontal).collect();
     let hmax = h.iter().copied().fold(0.0, f64::max);
     if let Some((i, &hmin)) = h.iter().enumerate().min_by(|x, y| x.1.total_cmp(y.1)) {
-        if hmin < 1e-6 * hmax {
+        if hmin < 1e-3 * hmax {
             return Err(CableError::SlackCable {
                 cable: i,
                 tension: hmin,
@@ -317,12 +325,7 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
 ///
 /// # Errors
 /// See [`ik_line`] and [`ik_catenary`].
-pub fn ik(
-    model: &Manipulator,
-    kind: CableModel,
-    q: &Pose,
-    opts: &KinematicsOptions,
-) -> Result<IkSolution> {
+pub fn ik(model: &Manipulator, kind: CableModel, q: &Pose, opts: &KinematicsOptions) -> Result<IkSolution> {
     match kind {
         CableModel::Line => ik_line(model, q),
         CableModel::Catenary => ik_catenary(model, q, opts),

@@ -124,20 +124,12 @@ impl Manipulator {
         use std::f64::consts::PI;
         let towers = std::array::from_fn(|i| {
             let a = i as f64 * PI / 3.0;
-            [
-                TOWER_RADIUS_M * a.cos(),
-                TOWER_RADIUS_M * a.sin(),
-                TOWER_HEIGHT_M,
-            ]
+            [TOWER_RADIUS_M * a.cos(), TOWER_RADIUS_M * a.sin(), TOWER_HEIGHT_M]
         });
         let points: Vec<[f64; 3]> = (1..=3)
             .map(|j| {
                 let a = (4 * j - 3) as f64 * PI / 6.0;
-                [
-                    PLATFORM_RADIUS_M * a.cos(),
-                    PLATFORM_RADIUS_M * a.sin(),
-                    0.0,
-                ]
+                [PLATFORM_RADIUS_M * a.cos(), PLATFORM_RADIUS_M * a.sin(), 0.0]
             })
             .collect();
         let ea = YOUNGS_MODULUS_PA * PI * CABLE_DIAMETER_M * CABLE_DIAMETER_M / 4.0;

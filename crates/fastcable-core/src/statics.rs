@@ -15,10 +15,7 @@ pub fn required_wrench(model: &Manipulator) -> Vector6<f64> {
 
 /// The force and moment about O' of a set of cable forces.
 #[must_use]
-pub fn wrench_of(
-    geometry: &[CableGeometry; N_CABLES],
-    forces: &[Vector3<f64>; N_CABLES],
-) -> Vector6<f64> {
+pub fn wrench_of(geometry: &[CableGeometry; N_CABLES], forces: &[Vector3<f64>; N_CABLES]) -> Vector6<f64> {
     let mut w = Vector6::zeros();
     for (g, f) in geometry.iter().zip(forces) {
         let m = g.lever.cross(f);
@@ -42,11 +39,7 @@ pub fn wrench_matrix(geometry: &[CableGeometry; N_CABLES]) -> Matrix6<f64> {
 }
 
 /// Solves `a x = b` for a 6x6 system, refusing (near-)singular matrices.
-pub(crate) fn solve6(
-    a: &Matrix6<f64>,
-    b: &Vector6<f64>,
-    what: &'static str,
-) -> Result<Vector6<f64>> {
+pub(crate) fn solve6(a: &Matrix6<f64>, b: &Vector6<f64>, what: &'static str) -> Result<Vector6<f64>> {
     let lu = a.lu();
     let x = lu.solve(b).ok_or(CableError::Singular { what })?;
     // Reject solutions that amplify rounding beyond use (rcond ~ 1e-13).
@@ -65,14 +58,22 @@ pub(crate) fn solve6(
 /// [`CableError::Singular`] if the wrench matrix is singular;
 /// [`CableError::SlackCable`] naming the cable with the lowest tension if any
 /// tension is not positive.
-pub fn line_tensions(
-    model: &Manipulator,
-    geometry: &[CableGeometry; N_CABLES],
-) -> Result<[f64; N_CABLES]> {
+pub fn line_tensions(model: &Manipulator, geometry: &[CableGeometry; N_CABLES]) -> Result<[f64; N_CABLES]> {
+    let t = signed_line_tensions(model, geometry)?;
+    check_tensions(&t)?;
+    Ok(t)
+}
+
+/// The tensions of eq. 21 whatever their sign (negative: compression).
+///
+/// # Errors
+/// [`CableError::InvalidInput`] if an anchor coincides with its tower point;
+/// [`CableError::Singular`] if the wrench matrix is singular.
+pub fn signed_line_tensions(model: &Manipulator, geometry: &[CableGeometry; N_CABLES]) -> Result<[f64; N_CABLES]> {
     for g in geometry {
         if g.chord <= 0.0 {
             return Err(CableError::InvalidInput {
-                name: "pose",
+                name: "poses",
                 value: g.chord,
                 reason: "a platform anchor coincides with its tower point",
             });
@@ -80,7 +81,6 @@ pub fn line_tensions(
     }
     let jt = wrench_matrix(geometry);
     let t = solve6(&jt, &required_wrench(model), "wrench matrix J^T")?;
-    check_tensions(t.as_slice())?;
     let mut out = [0.0; N_CABLES];
     out.copy_from_slice(t.as_slice());
     Ok(out)

@@ -6,12 +6,8 @@
 //! broadcasts; this crate only moves data and maps errors. No algorithm
 //! lives here.
 
-use fastcable_core::{
-    batch, catenary, fk, Cable, CableError, CableModel, KinematicsOptions, Manipulator, N_CABLES,
-};
-use numpy::{
-    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use fastcable_core::{batch, catenary, fk, Cable, CableError, CableModel, KinematicsOptions, Manipulator, N_CABLES};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -52,9 +48,7 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
     let msg = format!("{e}{at}");
     let err = match e {
         CableError::InvalidInput { .. } => PyValueError::new_err(msg),
-        CableError::NotConverged { .. } | CableError::Flipped { .. } => {
-            ConvergenceError::new_err(msg)
-        }
+        CableError::NotConverged { .. } | CableError::Flipped { .. } => ConvergenceError::new_err(msg),
         CableError::SlackCable { .. } => SlackCableError::new_err(msg),
         CableError::Singular { .. } => SingularConfigurationError::new_err(msg),
         _ => PyRuntimeError::new_err(msg),
@@ -68,10 +62,7 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
             let _ = v.setattr("argument", name);
             let _ = v.setattr("value", value);
         }
-        CableError::NotConverged {
-            iterations,
-            residual,
-        } => {
+        CableError::NotConverged { iterations, residual } => {
             let _ = v.setattr("iterations", iterations);
             let _ = v.setattr("residual", residual);
         }
@@ -134,9 +125,9 @@ fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [[f64
             "{name} must be a C-contiguous float64 array"
         )));
     }
-    let flat = a.as_slice().map_err(|_| {
-        PyValueError::new_err(format!("{name} must be a C-contiguous float64 array"))
-    })?;
+    let flat = a
+        .as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a C-contiguous float64 array")))?;
     let (rows, rest) = flat.as_chunks::<6>();
     debug_assert!(rest.is_empty());
     Ok(rows)
@@ -196,18 +187,12 @@ fn catenary_forces<'py>(
     let rows = py.detach(|| batch::catenary_solve_batch(s, h, l, e, ww, &opts));
     let (values, status) = collect(py, rows, raise_errors)?;
     let pick = |f: &dyn Fn(&catenary::Solution) -> f64| -> Vec<f64> {
-        values
-            .iter()
-            .map(|v| v.as_ref().map_or(f64::NAN, f))
-            .collect()
+        values.iter().map(|v| v.as_ref().map_or(f64::NAN, f)).collect()
     };
     let hh = pick(&|v| v.forces.horizontal);
     let va = pick(&|v| v.forces.vertical_a);
     let res = pick(&|v| v.residual);
-    let its: Vec<u32> = values
-        .iter()
-        .map(|v| v.map_or(0, |v| v.iterations))
-        .collect();
+    let its: Vec<u32> = values.iter().map(|v| v.map_or(0, |v| v.iterations)).collect();
     Ok((
         PyArray1::from_vec(py, hh),
         PyArray1::from_vec(py, va),
@@ -259,13 +244,7 @@ fn catenary_ends<'py>(
     l0: PyReadonlyArray1<'py, f64>,
     ea: PyReadonlyArray1<'py, f64>,
     w: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-)> {
+) -> PyResult<(Array1<'py>, Array1<'py>, Array1<'py>, Array1<'py>, Array1<'py>)> {
     let (hh, va, l, e, ww) = (
         slice(&horizontal, "H")?,
         slice(&vertical_a, "V_A")?,
@@ -274,13 +253,7 @@ fn catenary_ends<'py>(
         slice(&w, "w")?,
     );
     let n = hh.len();
-    let mut out = [
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-    ];
+    let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
     for i in 0..n {
         let f = catenary::EndForces {
             horizontal: hh[i],
@@ -316,10 +289,7 @@ fn catenary_profile<'py>(
     w: f64,
     n: usize,
 ) -> PyResult<Array2<'py>> {
-    let f = catenary::EndForces {
-        horizontal,
-        vertical_a,
-    };
+    let f = catenary::EndForces { horizontal, vertical_a };
     let pts = catenary::profile(f, l0, Cable { ea, w }, n).map_err(|e| to_pyerr(py, &e, None))?;
     array2(py, pts.into_iter().flatten().collect(), 2)
 }
@@ -374,11 +344,8 @@ impl Model {
                 p.shape()
             )));
         }
-        let towers: [[f64; 3]; N_CABLES] =
-            std::array::from_fn(|i| [t[[i, 0]], t[[i, 1]], t[[i, 2]]]);
-        let points: Vec<[f64; 3]> = (0..p.shape()[0])
-            .map(|j| [p[[j, 0]], p[[j, 1]], p[[j, 2]]])
-            .collect();
+        let towers: [[f64; 3]; N_CABLES] = std::array::from_fn(|i| [t[[i, 0]], t[[i, 1]], t[[i, 2]]]);
+        let points: Vec<[f64; 3]> = (0..p.shape()[0]).map(|j| [p[[j, 0]], p[[j, 1]], p[[j, 2]]]).collect();
         let attachment: [usize; N_CABLES] = attachment
             .try_into()
             .map_err(|_| PyValueError::new_err("attachment must have 6 values"))?;
@@ -440,14 +407,8 @@ impl Model {
         let span = flat(&|s| s.span);
         let height = flat(&|s| s.height);
         let chord = flat(&|s| s.chord);
-        let its = values
-            .iter()
-            .map(|v| v.map_or(0, |s| s.iterations))
-            .collect();
-        let res = values
-            .iter()
-            .map(|v| v.map_or(f64::NAN, |s| s.residual))
-            .collect();
+        let its = values.iter().map(|v| v.map_or(0, |s| s.iterations)).collect();
+        let res = values.iter().map(|v| v.map_or(f64::NAN, |s| s.residual)).collect();
         Ok((
             array2(py, lengths, 6)?,
             array2(py, hh, 6)?,
@@ -513,14 +474,8 @@ impl Model {
         let poses = flat(&|s| s.pose);
         let hh = flat(&|s| s.forces.map(|f| f.horizontal));
         let va = flat(&|s| s.forces.map(|f| f.vertical_a));
-        let its = values
-            .iter()
-            .map(|v| v.map_or(0, |s| s.iterations))
-            .collect();
-        let res = values
-            .iter()
-            .map(|v| v.map_or(f64::NAN, |s| s.residual))
-            .collect();
+        let its = values.iter().map(|v| v.map_or(0, |s| s.iterations)).collect();
+        let res = values.iter().map(|v| v.map_or(f64::NAN, |s| s.residual)).collect();
         Ok((
             array2(py, poses, 6)?,
             array2(py, hh, 6)?,
@@ -558,8 +513,7 @@ impl Model {
                     if wrench {
                         fk::net_wrench(model, kind, q, l, &opts).map(|w| w.to_vec())
                     } else {
-                        fk::stiffness(model, kind, q, l, &opts)
-                            .map(|k| k.iter().flatten().copied().collect())
+                        fk::stiffness(model, kind, q, l, &opts).map(|k| k.iter().flatten().copied().collect())
                     }
                 })
                 .collect()
@@ -577,11 +531,7 @@ impl Model {
     fn towers<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
         array2(
             py,
-            self.inner
-                .towers()
-                .iter()
-                .flat_map(|v| [v.x, v.y, v.z])
-                .collect(),
+            self.inner.towers().iter().flat_map(|v| [v.x, v.y, v.z]).collect(),
             3,
         )
     }
