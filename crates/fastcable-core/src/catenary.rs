@@ -315,6 +315,32 @@ pub fn solve(
     let chord = norm2(span, height);
     // Rounding in the end-point map is a few ulps of l0 and of the chord.
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0.max(chord);
+    // Newton converges in a handful of iterations except near the singular
+    // corner H, V_A -> 0 (a near-vertical cable with a slack lower end),
+    // where the bracketed solve takes over with the rest of the budget.
+    let newton_budget = options.max_iterations.min(40);
+    match newton(span, height, l0, cable, warm, tol, newton_budget) {
+        Err(CableError::NotConverged { iterations, .. }) if options.max_iterations > newton_budget => {
+            bracketed(span, height, l0, cable, tol, options.max_iterations - newton_budget).map(|s| Solution {
+                iterations: s.iterations + iterations,
+                ..s
+            })
+        }
+        other => other,
+    }
+}
+
+/// Backtracking Newton on (H, V_A).
+fn newton(
+    span: f64,
+    height: f64,
+    l0: f64,
+    cable: Cable,
+    warm: Option<EndForces>,
+    tol: f64,
+    max_iterations: u32,
+) -> Result<Solution> {
+    let chord = norm2(span, height);
 
     let mut best: Option<(EndForces, Evaluation, [f64; 2], f64)> = None;
     let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
@@ -337,7 +363,7 @@ pub fn solve(
         });
     };
 
-    for iteration in 0..options.max_iterations {
+    for iteration in 0..max_iterations {
         if rn <= tol {
             return Ok(Solution {
                 forces: f,
@@ -394,13 +420,126 @@ pub fn solve(
     if rn <= tol {
         return Ok(Solution {
             forces: f,
-            iterations: options.max_iterations,
+            iterations: max_iterations,
             residual: rn,
         });
     }
     Err(CableError::NotConverged {
-        iterations: options.max_iterations,
+        iterations: max_iterations,
         residual: rn,
+    })
+}
+
+/// The bracketed solve: H on a log scale, V_A for each H, both by
+/// safeguarded Newton inside a bracket. Slower than [`newton`] but
+/// convergent wherever a solution exists, because h(H, V_A) increases with
+/// V_A and, along the curve that closes the height, L increases with H.
+fn bracketed(span: f64, height: f64, l0: f64, cable: Cable, tol: f64, max_iterations: u32) -> Result<Solution> {
+    let tol_z = 0.25 * tol;
+    // V_A closing the height at a given H: Z increases with V_A.
+    let close_height = |hf: f64, v0: f64| -> Option<(f64, Evaluation)> {
+        let f = |v: f64| {
+            evaluate(
+                EndForces {
+                    horizontal: hf,
+                    vertical_a: v,
+                },
+                l0,
+                cable,
+            )
+        };
+        let step0 = (cable.w * l0).max(v0.abs()).max(f64::MIN_POSITIVE);
+        let (mut lo, mut hi) = (v0, v0);
+        let mut e = f(v0);
+        let mut step = step0;
+        let mut n = 0;
+        while f(lo).height > height {
+            lo -= step;
+            step *= 2.0;
+            n += 1;
+            if n > 2000 || !lo.is_finite() {
+                return None;
+            }
+        }
+        step = step0;
+        while f(hi).height < height {
+            hi += step;
+            step *= 2.0;
+            n += 1;
+            if n > 2000 || !hi.is_finite() {
+                return None;
+            }
+        }
+        let mut v = v0.clamp(lo, hi);
+        for _ in 0..200 {
+            e = f(v);
+            let r = e.height - height;
+            if r.abs() <= tol_z {
+                return Some((v, e));
+            }
+            if r > 0.0 {
+                hi = v;
+            } else {
+                lo = v;
+            }
+            let newton = v - r / e.compliance[1][1];
+            v = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()) {
+                return Some((v, f(v)));
+            }
+        }
+        Some((v, e))
+    };
+    let vertical = solve_vertical(height, l0, cable);
+    // Start where a vertical cable's horizontal compliance would put H.
+    let c0 = l0 / cable.ea + l0 / (vertical.vertical_a.abs() + cable.w * l0);
+    let mut u = (span / c0).max(1e-300).ln();
+    let mut v = vertical.vertical_a;
+    let g = |u: f64, v: f64| close_height(u.exp(), v).map(|(v, e)| (v, e, e.span - span));
+    let (mut u_lo, mut u_hi) = (f64::NAN, f64::NAN);
+    let mut best = None;
+    for iteration in 0..max_iterations {
+        let Some((vn, e, r)) = g(u, v) else { break };
+        v = vn;
+        let res = norm2(e.span - span, e.height - height);
+        let forces = EndForces {
+            horizontal: u.exp(),
+            vertical_a: v,
+        };
+        if res <= tol {
+            return Ok(Solution {
+                forces,
+                iterations: iteration + 1,
+                residual: res,
+            });
+        }
+        best = Some(res);
+        if r > 0.0 {
+            u_hi = u;
+        } else {
+            u_lo = u;
+        }
+        let [[a, b], [_, d]] = e.compliance;
+        // dL/du along the curve that keeps the height closed: H det(C) / C11
+        let slope = u.exp() * (a * d - b * b) / d;
+        let newton = u - r / slope;
+        u = match (u_lo.is_nan(), u_hi.is_nan()) {
+            (false, false) if newton > u_lo && newton < u_hi => newton,
+            (false, false) => 0.5 * (u_lo + u_hi),
+            (true, _) => newton.clamp(u - 4.0, u - 1e-3),
+            (_, true) => newton.clamp(u + 1e-3, u + 4.0),
+        };
+        if !(u.is_finite() && (-700.0..700.0).contains(&u)) {
+            break;
+        }
+    }
+    Err(CableError::NotConverged {
+        iterations: max_iterations,
+        residual: best.unwrap_or(f64::INFINITY),
     })
 }
 
@@ -435,13 +574,18 @@ pub fn end_tensions(forces: EndForces, l0: f64, cable: Cable) -> EndTensions {
 /// l = l0 + (1/EA) * integral of T ds.
 #[must_use]
 pub fn stretched_length(forces: EndForces, l0: f64, cable: Cable) -> f64 {
-    let Cable { ea, w } = cable;
+    l0 + tension_integral(forces, l0, cable) / cable.ea
+}
+
+/// The integral of the tension over the unstrained length (N m):
+/// (1/2) [(V_B T_B - V_A T_A) / w + H^2 (asinh(V_B/H) - asinh(V_A/H)) / w].
+fn tension_integral(forces: EndForces, l0: f64, cable: Cable) -> f64 {
+    let w = cable.w;
     let hf = forces.horizontal;
     let va = forces.vertical_a;
     let vb = va + w * l0;
     let ta = norm2(hf, va);
     let tb = norm2(hf, vb);
-    // integral of T ds = (1/2) [(V_B T_B - V_A T_A) / w + H^2 (asinh diff) / w]
     let vt = if va * vb > 0.0 {
         l0 * (va + vb) * (hf * hf + va * va + vb * vb) / (vb * tb + va * ta)
     } else {
@@ -449,7 +593,25 @@ pub fn stretched_length(forces: EndForces, l0: f64, cable: Cable) -> f64 {
     };
     let ax = asinh_difference_over_w(hf, va, vb, ta, tb, l0, w);
     let h2ax = if hf > 0.0 { hf * hf * ax } else { 0.0 };
-    l0 + 0.5 * (vt + h2ax) / ea
+    0.5 * (vt + h2ax)
+}
+
+/// Potential energy (J) of a cable in equilibrium with end forces `forces`
+/// over span L and height h, up to a constant: Pi = H L + V_A h - Phi(H, V_A),
+/// Phi the complementary energy, integral of (T^2 / (2 EA) + T) ds. Its
+/// derivatives are dPi/dL = H and dPi/dh = V_A: moving the platform end by
+/// dA changes it by -(H e + V_A z) . dA, so the platform's total potential is
+/// the sum of these and m g z, and its equilibria are that sum's stationary
+/// points.
+#[must_use]
+pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cable) -> f64 {
+    let Cable { ea, w } = cable;
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + w * l0;
+    // integral of T^2 = H^2 l0 + (V_B^3 - V_A^3) / (3 w)
+    let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
+    hf * span + va * height - (0.5 * t2 / ea + tension_integral(forces, l0, cable))
 }
 
 /// `n` points (x, z) of the strained profile, from A (0, 0) to B (L, h),

@@ -12,7 +12,7 @@ use crate::model::{Manipulator, N_CABLES};
 use std::f64::consts::PI;
 
 use crate::pose::{euler_angles, euler_rate_matrix, rotation, skew, Pose};
-use crate::statics::{check_tensions, required_wrench, solve6};
+use crate::statics::{check_tensions, required_wrench, signed_line_tensions, solve6};
 
 /// Per-thread scratch state (Pinocchio's "Data"): warm starts of the
 /// single-cable solves. Results never depend on it beyond the iteration
@@ -73,6 +73,8 @@ struct FkEval {
     cables: [CableForce; N_CABLES],
     statics: Vector6<f64>,
     merit: f64,
+    /// Total potential energy: the cables' and the platform's weight (J).
+    energy: f64,
 }
 
 fn validate_lengths(lengths: &[f64; N_CABLES]) -> Result<()> {
@@ -99,6 +101,7 @@ fn evaluate_fk(
         ends: EndForces::default(),
         gain: nalgebra::Matrix2::zeros(),
         tension: 0.0,
+        energy: 0.0,
         iterations: 0,
     }; N_CABLES];
     for i in 0..N_CABLES {
@@ -118,7 +121,9 @@ fn evaluate_fk(
     }
     let (fs, ms) = wrench_scales(model);
     let merit = (statics.fixed_rows::<3>(0).norm() / fs).powi(2) + (statics.fixed_rows::<3>(3).norm() / ms).powi(2);
+    let energy = cables.iter().map(|c| c.energy).sum::<f64>() + model.weight() * q[2];
     Ok(FkEval {
+        energy,
         pose: *q,
         geometry,
         cables,
@@ -195,18 +200,21 @@ pub fn net_wrench(
 }
 
 /// FK: the equilibrium pose of the platform hung on cables of unstrained
-/// lengths `lengths`, by damped Newton on the pose, each cable's forces
-/// solved exactly at every iterate.
+/// lengths `lengths`: the minimum of the potential energy (cables plus
+/// platform weight) reached by damped Newton on the pose from a start, each
+/// cable's forces solved exactly at every iterate.
 ///
-/// Starts from `guess`, or else from the model's home pose (the catenary
-/// model first runs the line model's FK from there). Returns the hanging,
-/// upright solution continuous with the start.
+/// The start is `guess` when given. Otherwise the line model's FK is found
+/// from the model's home pose by Newton on its inverse kinematics, and the
+/// catenary FK starts from that line solution. Either way
+/// the result is the hanging, upright equilibrium continuous with the start,
+/// its angles in the representation nearest the start's.
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] for non-positive or non-finite lengths or a
 /// non-finite guess; [`CableError::NotConverged`] if Newton stalls;
 /// [`CableError::Flipped`] if it ends upside down;
-/// [`CableError::SlackCable`] if a straight cable ends in compression.
+/// [`CableError::SlackCable`] if a straight cable ends slack.
 pub fn fk(
     model: &Manipulator,
     kind: CableModel,
@@ -216,21 +224,82 @@ pub fn fk(
     opts: &KinematicsOptions,
 ) -> Result<FkSolution> {
     validate_lengths(lengths)?;
-    let start = match guess {
-        Some(g) => {
-            validate_pose(g, "guess")?;
-            *g
+    if let Some(g) = guess {
+        validate_pose(g, "guess")?;
+        return newton(model, kind, lengths, g, data, opts);
+    }
+    let line = line_from_home(model, lengths, opts);
+    match kind {
+        CableModel::Line => line,
+        CableModel::Catenary => {
+            let start = line.map_or(*model.home(), |s| s.pose);
+            newton(model, kind, lengths, &start, data, opts)
         }
-        None => {
-            let seed = geometric_seed(model, lengths);
-            match kind {
-                CableModel::Line => seed,
-                CableModel::Catenary => {
-                    fk(model, CableModel::Line, lengths, Some(&seed), &mut Data::new(), opts).map_or(seed, |s| s.pose)
+    }
+}
+
+/// The line model's FK with no guess: Newton from the home pose on the
+/// inverse map, IK_line(q) = lengths (with a finite-difference Jacobian),
+/// whose iterates are poses, so it needs no feasible path in length space;
+/// then the energy Newton of [`newton`] from there for the exact
+/// equilibrium and its checks.
+fn line_from_home(model: &Manipulator, lengths: &[f64; N_CABLES], opts: &KinematicsOptions) -> Result<FkSolution> {
+    let mut q = *model.home();
+    let mut iterations = 0;
+    let lengths_at = |q: &Pose| -> Option<Vector6<f64>> {
+        let geometry = cable_geometry(model, q);
+        let t = signed_line_tensions(model, &geometry).ok()?;
+        let cables = model.cables();
+        Some(Vector6::from_fn(|i, _| {
+            crate::line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea) - lengths[i]
+        }))
+    };
+    if let Some(mut f) = lengths_at(&q) {
+        for _ in 0..30 {
+            iterations += 1;
+            let mut jac = Matrix6::zeros();
+            let mut ok = true;
+            for k in 0..6 {
+                let h = 1e-7 * (1.0 + q[k].abs());
+                let mut qk = q;
+                qk[k] += h;
+                match lengths_at(&qk) {
+                    Some(fk) => jac.set_column(k, &((fk - f) / h)),
+                    None => ok = false,
                 }
             }
+            let Some(dq) = ok.then(|| solve6(&jac, &(-f), "IK Jacobian").ok()).flatten() else {
+                break;
+            };
+            let lin = dq.fixed_rows::<3>(0).amax();
+            let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
+            let dq = dq / lin.max(ang).max(1.0);
+            let trial: Pose = std::array::from_fn(|i| q[i] + dq[i]);
+            let Some(ft) = lengths_at(&trial) else { break };
+            q = trial;
+            f = ft;
+            // The energy Newton below takes it from here to full accuracy.
+            if f.amax() < 1e-9 * lengths.iter().copied().fold(1.0, f64::max) {
+                break;
+            }
         }
-    };
+    }
+    newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
+        iterations: s.iterations + iterations,
+        ..s
+    })
+}
+
+/// Damped Newton on the pose from `start` (see [`fk`]).
+fn newton(
+    model: &Manipulator,
+    kind: CableModel,
+    lengths: &[f64; N_CABLES],
+    start: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+) -> Result<FkSolution> {
+    let start = *start;
     let mut ev = evaluate_fk(model, kind, lengths, &start, data, opts)?;
     let mut iterations = 0;
     let converged = loop {
@@ -242,17 +311,38 @@ pub fn fk(
         }
         iterations += 1;
         let jq = wrench_jacobian(&ev);
-        let dq = solve6(&jq, &(-ev.statics), "FK Jacobian")?;
+        // The equilibrium is a minimum of the potential energy U, with
+        // dU/dq = -T^T S (T maps pose rates to the twist). Newton on S = 0
+        // descends U where the stiffness is positive definite; elsewhere
+        // (far from equilibrium, slack cables) fall back to steepest descent.
+        let e = euler_rate_matrix(&ev.pose);
+        let mut grad = -ev.statics;
+        let moment = e.transpose() * grad.fixed_rows::<3>(3);
+        grad.fixed_rows_mut::<3>(3).copy_from(&moment);
+        let newton = solve6(&jq, &(-ev.statics), "FK Jacobian")
+            .ok()
+            .filter(|d| grad.dot(d) < 0.0);
+        let dq = newton.unwrap_or_else(|| {
+            let (fs, ms) = wrench_scales(model);
+            let mut d = -grad;
+            d.fixed_rows_mut::<3>(0).scale_mut(0.01 / fs);
+            d.fixed_rows_mut::<3>(3).scale_mut(0.01 / ms);
+            d
+        });
         // Bound one step to 1 m and 0.2 rad: Newton stays on the branch it starts on.
         let lin = dq.fixed_rows::<3>(0).amax();
         let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
         let dq = dq / lin.max(ang).max(1.0);
+        let slope = grad.dot(&dq);
         let mut alpha = 1.0;
         let mut accepted = None;
         for _ in 0..40 {
             let trial: Pose = std::array::from_fn(|i| ev.pose[i] + alpha * dq[i]);
             if let Ok(et) = evaluate_fk(model, kind, lengths, &trial, data, opts) {
-                if et.merit.is_finite() && et.merit < (1.0 - 1e-4 * alpha) * ev.merit {
+                let armijo = et.energy <= ev.energy + 1e-4 * alpha * slope;
+                // Near the minimum U is flat to rounding: judge by the residual.
+                let flat = et.energy <= ev.energy + 1e-13 * ev.energy.abs().max(1.0) && et.merit < ev.merit;
+                if et.merit.is_finite() && (armijo || flat) {
                     accepted = Some(et);
                     break;
                 }
@@ -260,7 +350,7 @@ pub fn fk(
             alpha *= 0.5;
         }
         let Some(et) = accepted else {
-            // No step reduces the residual: at the rounding floor, or stuck.
+            // No step lowers the energy: at the rounding floor, or stuck.
             break ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance;
         };
         ev = et;
@@ -273,7 +363,7 @@ pub fn fk(
             });
         }
         let step = (alpha * dq).amax();
-        if step <= opts.step_tolerance && ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance {
+        if newton.is_some() && step <= opts.step_tolerance && ev.merit.sqrt() <= 1e3 * opts.wrench_tolerance {
             break true;
         }
     };
@@ -308,44 +398,4 @@ fn canonical_pose(q: &Pose, reference: &Pose) -> Pose {
     let [a, b, g] = euler_angles(&rotation(q));
     let near = |x: f64, r: f64| x + (2.0 * PI) * ((r - x) / (2.0 * PI)).round();
     [q[0], q[1], q[2], near(a, reference[3]), b, near(g, reference[5])]
-}
-
-/// A starting pose for FK with no guess: the pose whose chords equal the
-/// unstrained lengths (stretch and sag ignored), by Newton from the model's
-/// home pose. The map from pose to chords is nearly linear over a cable
-/// robot's workspace, so this lands within millimetres of the equilibrium
-/// and on its branch; where it fails, the home pose is returned.
-fn geometric_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> Pose {
-    let mut q = *model.home();
-    for _ in 0..30 {
-        let geometry = cable_geometry(model, &q);
-        let e = euler_rate_matrix(&q);
-        let mut jac = Matrix6::zeros();
-        let mut r = Vector6::zeros();
-        for (i, g) in geometry.iter().enumerate() {
-            let u = g.chord_vector / g.chord;
-            // d chord = -u . (dp + dtheta x lever); dtheta = E d(angles)
-            let rot = -(g.lever.cross(&u)).transpose() * e;
-            jac.fixed_view_mut::<1, 3>(i, 0).copy_from(&(-u.transpose()));
-            jac.fixed_view_mut::<1, 3>(i, 3).copy_from(&rot);
-            r[i] = g.chord - lengths[i];
-        }
-        let Ok(dq) = solve6(&jac, &(-r), "chord Jacobian") else {
-            return *model.home();
-        };
-        let scale = (dq.fixed_rows::<3>(0).amax())
-            .max(dq.fixed_rows::<3>(3).amax() / 0.2)
-            .max(1.0);
-        let dq = dq / scale;
-        for (qi, d) in q.iter_mut().zip(dq.iter()) {
-            *qi += d;
-        }
-        if !q.iter().all(|v| v.is_finite()) {
-            return *model.home();
-        }
-        if dq.amax() < 1e-9 {
-            break;
-        }
-    }
-    q
 }

@@ -30,16 +30,18 @@ pub struct CableForce {
     pub ends: EndForces,
     /// d(H, V_A)/d(L, h), the inverse compliance (N/m); zero for the line model.
     pub gain: nalgebra::Matrix2<f64>,
-    /// Tension at A (N); signed for the line model (negative: compression).
+    /// Tension at A (N); for the line model EA (l - l0) / l0, negative when slack.
     pub tension: f64,
+    /// Potential energy of the cable (J), see [`catenary::potential`].
+    pub energy: f64,
     /// Inner Newton iterations (0 for the line model).
     pub iterations: u32,
 }
 
 /// The pull of a cable of unstrained length `l0` on geometry `g`.
 ///
-/// For the line model the tension T = EA (l - l0) / l0 may come out
-/// negative (compression); callers decide whether that is acceptable.
+/// The line model is a cable, not a bar: T = EA (l - l0) / l0 when taut and
+/// zero (with no stiffness) when slack, so no compressed equilibrium exists.
 ///
 /// # Errors
 /// Those of [`catenary::solve`] for the catenary model.
@@ -54,9 +56,14 @@ pub fn cable_force(
     match kind {
         CableModel::Line => {
             let u = g.chord_vector / g.chord;
-            let t = line::line_tension(g.chord, l0, cable.ea);
+            let signed = line::line_tension(g.chord, l0, cable.ea);
+            let t = signed.max(0.0);
             let uu = u * u.transpose();
-            let jacobian = uu * (cable.ea / l0) + (Matrix3::identity() - uu) * (t / g.chord);
+            let jacobian = if signed > 0.0 {
+                uu * (cable.ea / l0) + (Matrix3::identity() - uu) * (t / g.chord)
+            } else {
+                Matrix3::zeros()
+            };
             Ok(CableForce {
                 force: u * t,
                 jacobian,
@@ -65,7 +72,8 @@ pub fn cable_force(
                     vertical_a: t * g.height / g.chord,
                 },
                 gain: nalgebra::Matrix2::zeros(),
-                tension: t,
+                tension: signed,
+                energy: line::line_potential(g.chord, l0, cable.ea),
                 iterations: 0,
             })
         }
@@ -75,6 +83,7 @@ pub fn cable_force(
             let ev = catenary::evaluate(f, l0, cable);
             let (jacobian, gain) = catenary_jacobian(g, f, &ev);
             Ok(CableForce {
+                energy: catenary::potential(f, l0, g.span, g.height, cable),
                 force: g.direction * f.horizontal + Vector3::z() * f.vertical_a,
                 jacobian,
                 gain,

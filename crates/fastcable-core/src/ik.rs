@@ -10,7 +10,7 @@ use crate::geometry::{cable_geometry, CableGeometry};
 use crate::line;
 use crate::model::{Manipulator, N_CABLES};
 use crate::pose::Pose;
-use crate::statics::{check_tensions, line_tensions, required_wrench, signed_line_tensions, solve6};
+use crate::statics::{line_tensions, required_wrench, signed_line_tensions, solve6};
 
 /// Options of the kinematics solvers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -206,12 +206,21 @@ fn wrench_ok(model: &Manipulator, statics: &Vector6<f64>, tol: f64) -> bool {
 pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> Result<IkSolution> {
     validate_pose(q, "poses")?;
     let geometry = cable_geometry(model, q);
-    // Seed from the line model; where it would need a slack cable, from a
-    // small tension instead: sag changes the force directions, so the
-    // catenary, not the line, decides which cable is slack.
-    let floor = 1e-3 * model.weight();
-    let t = signed_line_tensions(model, &geometry)?.map(|t| t.max(floor));
+    // Seed from the line model. Sag tilts each cable's pull at the platform
+    // by up to about its own weight, so near the edge of the line model's
+    // feasible set (a line tension above minus the cable's weight) the
+    // catenary decides; beyond it no sag can hold the pose.
     let cables = model.cables();
+    let signed = signed_line_tensions(model, &geometry)?;
+    let (worst, t_min) = least(&signed);
+    if (0..N_CABLES).any(|i| signed[i] < -cables[i].w * geometry[i].chord) {
+        return Err(CableError::SlackCable {
+            cable: worst,
+            tension: t_min,
+        });
+    }
+    let floor = 1e-3 * model.weight();
+    let t = signed.map(|t| t.max(floor));
     let maps: [nalgebra::Matrix6x2<f64>; N_CABLES] = std::array::from_fn(|i| force_map(&geometry[i]));
     let mut s = IkState {
         forces: std::array::from_fn(|i| {
@@ -303,22 +312,30 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
             ev.merit.sqrt(),
         ));
     }
-    // A cable whose H is driven towards zero is one the statics want slack.
-    let h: Vec<f64> = s.forces.iter().map(|f| f.horizontal).collect();
-    let hmax = h.iter().copied().fold(0.0, f64::max);
-    if let Some((i, &hmin)) = h.iter().enumerate().min_by(|x, y| x.1.total_cmp(y.1)) {
-        if hmin < 1e-3 * hmax {
-            return Err(CableError::SlackCable {
-                cable: i,
-                tension: hmin,
-            });
-        }
+    // Newton stalls with some H driven towards zero where the statics want
+    // that cable slack; name the line model's slackest cable if it has one.
+    let h = s.forces.map(|f| f.horizontal);
+    let (i_h, h_min) = least(&h);
+    let h_max = h.iter().copied().fold(0.0, f64::max);
+    if t_min <= 0.0 || h_min < 1e-2 * h_max {
+        let cable = if t_min <= 0.0 { worst } else { i_h };
+        return Err(CableError::SlackCable {
+            cable,
+            tension: t_min.min(0.0),
+        });
     }
-    check_tensions(&h)?;
     Err(CableError::NotConverged {
         iterations: opts.max_iterations,
         residual: ev.merit.sqrt(),
     })
+}
+
+/// The index and value of the smallest entry.
+fn least(v: &[f64; N_CABLES]) -> (usize, f64) {
+    v.iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::INFINITY), |a, (i, x)| if x < a.1 { (i, x) } else { a })
 }
 
 /// IK with either cable model.

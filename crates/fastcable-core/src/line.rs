@@ -14,3 +14,11 @@ pub fn line_tension(chord: f64, l0: f64, ea: f64) -> f64 {
 pub fn line_unstrained_length(chord: f64, tension: f64, ea: f64) -> f64 {
     chord / (1.0 + tension / ea)
 }
+
+/// Potential (strain) energy of a straight elastic cable (J): EA (l - l0)^2 / (2 l0)
+/// when taut, zero when slack.
+#[must_use]
+pub fn line_potential(chord: f64, l0: f64, ea: f64) -> f64 {
+    let stretch = (chord - l0).max(0.0);
+    0.5 * ea * stretch * stretch / l0
+}
