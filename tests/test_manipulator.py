@@ -573,19 +573,23 @@ def test_round_trip_default_workspace(robot, rng, cable):
 def test_round_trip_box(robot, rng, cable):
     q = sample_box(rng, 10_000)
     ik, _, bad, info, first_bad = _round_trip_report(robot, q, cable)
-    # Only slack rows may fail in IK, and only where the line model's tension
-    # (independent numpy) is non-positive or nearly so.
+    # Only slack rows may fail in IK. The line model is slack exactly where its
+    # tension (independent numpy) is non-positive. Sag tilts a catenary's pull
+    # by up to about the cable's own weight, so the catenary's verdict may
+    # differ from the line's only within that band of line tensions.
     assert set(np.unique(ik.status).tolist()) <= {0, 3}
     t_min = line_statics(q)[0].min(axis=1)
     slack = ~ik.ok
-    near_zero = 1e-3 * MASS * G / 6
     info["ik_slack"] = int(slack.sum())
     info["slack_max_line_T"] = float(t_min[slack].max()) if slack.any() else None
     info["ok_min_line_T"] = float(t_min[ik.ok].min())
     print(f"box round trip ({cable}): {info}")
-    assert np.all(t_min[slack] <= near_zero)
     if cable == "line":
         np.testing.assert_array_equal(slack, t_min <= 0)
+    else:
+        band = W * np.linalg.norm(TOWERS[:, None, :] - q[None, :, :3], axis=2).max()
+        assert np.all(t_min[slack] < band)
+        assert np.all(t_min[ik.ok] > -band)
     assert 0 < slack.sum() < 0.5 * len(q)
     assert not bad.any(), f"FK(IK(q)) != q: {info}; first bad q = {first_bad}"
 

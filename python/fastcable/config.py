@@ -36,12 +36,13 @@ _SCALARS: dict[str, tuple[str, str]] = {
     "cable_density": ("cable", "density_kg_per_m"),
     "youngs_modulus": ("cable", "youngs_modulus_pa"),
     "gravity": ("environment", "gravity_m_per_s2"),
+    "ground": ("environment", "ground_z_m"),
 }
 _ALLOWED: dict[str, set[str]] = {
     "platform": {"mass_kg", "radius_m"},
     "towers": {"radius_m", "height_m"},
     "cable": {"diameter_m", "density_kg_per_m", "youngs_modulus_pa"},
-    "environment": {"gravity_m_per_s2"},
+    "environment": {"gravity_m_per_s2", "ground_z_m"},
     "solver": {"home_pose"},
     "geometry": {"towers", "platform_points", "attachment"},
 }
@@ -67,6 +68,9 @@ class ResolvedConfig:
         Platform mass (kg) and g (m/s^2).
     home : (6,) ndarray
         FK's default starting pose.
+    ground : float
+        Height of the ground (m); catenary IK refuses poses whose cables
+        would sag below it. ``-inf`` when the configuration has none.
     raw : dict
         The configuration as given, sections and keys.
     """
@@ -83,6 +87,11 @@ class ResolvedConfig:
         self.ea = np.full(6, e * math.pi * d * d / 4.0)
         self.w = np.full(6, rho * self.gravity)
         self.home = self._array("solver", "home_pose", (6,))
+        self.ground = (
+            self._number("environment", "ground_z_m")
+            if "ground_z_m" in raw.get("environment", {})
+            else -math.inf
+        )
         geometry = raw.get("geometry")
         if geometry is None:
             ra = get("platform", "radius_m", positive=True)

@@ -125,6 +125,9 @@ class Manipulator:
         Platform mass (kg), g (m/s^2).
     home : (6,) ndarray
         FK's default starting pose.
+    ground : float
+        Height of the ground (m), -inf for none: catenary IK raises
+        SlackCableError where a cable would sag below it.
     config : dict
         The configuration it was built from.
     """
@@ -140,6 +143,7 @@ class Manipulator:
         self.mass = r.mass
         self.gravity = r.gravity
         self.home = r.home
+        self.ground = r.ground
         for a in (self.towers, self.platform_points, self.attachment, self.ea, self.w, self.home):
             a.flags.writeable = False
         try:
@@ -152,6 +156,7 @@ class Manipulator:
                 self.mass,
                 self.gravity,
                 self.home.tolist(),
+                self.ground,
             )
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None

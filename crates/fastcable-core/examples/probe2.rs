@@ -4,14 +4,15 @@ fn main() {
     let m = Manipulator::fast();
     let opts = KinematicsOptions::default();
     let q: Pose = [
-        2.0819444783852257,
-        -2.1256138432880682,
-        9.779116566614684,
-        0.12576547648393385,
-        -0.04376269055309161,
-        0.07161438005404383,
+        2.8513948917151444,
+        -2.057899790041498,
+        9.579719808572818,
+        0.0907378841668171,
+        -0.08986065184564547,
+        0.06140782219547919,
     ];
     let ic = ik(&m, CableModel::Line, &q, &opts).unwrap();
+    println!("T {:?}", ic.tension());
     let mut d = Data::new();
     let f = fk(&m, CableModel::Line, &ic.lengths, None, &mut d, &opts);
     println!("{f:?}");

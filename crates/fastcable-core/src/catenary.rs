@@ -543,6 +543,20 @@ fn bracketed(span: f64, height: f64, l0: f64, cable: Cable, tol: f64, max_iterat
     })
 }
 
+/// Height of the cable's lowest point relative to A (m, <= 0): where V
+/// changes sign along the cable (V_A < 0), else A itself.
+#[must_use]
+pub fn lowest_point_below_a(forces: EndForces, cable: Cable) -> f64 {
+    let va = forces.vertical_a;
+    if va >= 0.0 {
+        return 0.0;
+    }
+    let hf = forces.horizontal;
+    let ta = norm2(hf, va);
+    // z(s*) at s* = -V_A / w: (V_A s* + w s*^2 / 2) / EA + (H - T_A) / w
+    -va * va / (2.0 * cable.w * cable.ea) - va * va / ((hf + ta) * cable.w)
+}
+
 /// Tension and angle at both ends of a cable under given end forces.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndTensions {

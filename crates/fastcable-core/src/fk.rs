@@ -228,11 +228,13 @@ pub fn fk(
         validate_pose(g, "guess")?;
         return newton(model, kind, lengths, g, data, opts);
     }
-    let line = line_from_home(model, lengths, opts);
+    let (seed, line) = line_from_home(model, lengths, opts);
     match kind {
         CableModel::Line => line,
         CableModel::Catenary => {
-            let start = line.map_or(*model.home(), |s| s.pose);
+            // Near the edge of the line model's feasible set its FK may fail
+            // where the catenary's does not: start from the seed then.
+            let start = line.map_or(seed, |s| s.pose);
             newton(model, kind, lengths, &start, data, opts)
         }
     }
@@ -242,8 +244,12 @@ pub fn fk(
 /// inverse map, IK_line(q) = lengths (with a finite-difference Jacobian),
 /// whose iterates are poses, so it needs no feasible path in length space;
 /// then the energy Newton of [`newton`] from there for the exact
-/// equilibrium and its checks.
-fn line_from_home(model: &Manipulator, lengths: &[f64; N_CABLES], opts: &KinematicsOptions) -> Result<FkSolution> {
+/// equilibrium and its checks. Returns the seed with the result.
+fn line_from_home(
+    model: &Manipulator,
+    lengths: &[f64; N_CABLES],
+    opts: &KinematicsOptions,
+) -> (Pose, Result<FkSolution>) {
     let mut q = *model.home();
     let mut iterations = 0;
     let lengths_at = |q: &Pose| -> Option<Vector6<f64>> {
@@ -254,8 +260,13 @@ fn line_from_home(model: &Manipulator, lengths: &[f64; N_CABLES], opts: &Kinemat
             crate::line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea) - lengths[i]
         }))
     };
+    let scale = lengths.iter().copied().fold(1.0, f64::max);
     if let Some(mut f) = lengths_at(&q) {
-        for _ in 0..30 {
+        // Position first, at the home orientation: the lengths see rotations
+        // of the small platform only weakly, and a full Newton step from far
+        // away can rotate onto another root of the same lengths.
+        let mut positions_only = true;
+        for _ in 0..40 {
             iterations += 1;
             let mut jac = Matrix6::zeros();
             let mut ok = true;
@@ -268,26 +279,60 @@ fn line_from_home(model: &Manipulator, lengths: &[f64; N_CABLES], opts: &Kinemat
                     None => ok = false,
                 }
             }
-            let Some(dq) = ok.then(|| solve6(&jac, &(-f), "IK Jacobian").ok()).flatten() else {
+            if !ok {
                 break;
+            }
+            let dq = if positions_only {
+                let j3 = jac.fixed_columns::<3>(0);
+                let Some(dp) = (j3.transpose() * j3).lu().solve(&(-(j3.transpose() * f))) else {
+                    break;
+                };
+                Vector6::new(dp.x, dp.y, dp.z, 0.0, 0.0, 0.0)
+            } else {
+                let Ok(dq) = solve6(&jac, &(-f), "IK Jacobian") else {
+                    break;
+                };
+                dq
             };
             let lin = dq.fixed_rows::<3>(0).amax();
-            let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
+            let ang = dq.fixed_rows::<3>(3).amax() / 0.05;
             let dq = dq / lin.max(ang).max(1.0);
-            let trial: Pose = std::array::from_fn(|i| q[i] + dq[i]);
-            let Some(ft) = lengths_at(&trial) else { break };
+            // Halve the step until the length mismatch shrinks.
+            let mut alpha = 1.0;
+            let mut next = None;
+            for _ in 0..20 {
+                let trial: Pose = std::array::from_fn(|i| q[i] + alpha * dq[i]);
+                if let Some(ft) = lengths_at(&trial) {
+                    if ft.norm() < f.norm() {
+                        next = Some((trial, ft));
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            let Some((trial, ft)) = next else {
+                if positions_only {
+                    positions_only = false;
+                    continue;
+                }
+                break;
+            };
+            if positions_only && ft.norm() > 0.5 * f.norm() {
+                positions_only = false;
+            }
             q = trial;
             f = ft;
             // The energy Newton below takes it from here to full accuracy.
-            if f.amax() < 1e-9 * lengths.iter().copied().fold(1.0, f64::max) {
+            if f.amax() < 1e-9 * scale {
                 break;
             }
         }
     }
-    newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
+    let line = newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
         iterations: s.iterations + iterations,
         ..s
-    })
+    });
+    (q, line)
 }
 
 /// Damped Newton on the pose from `start` (see [`fk`]).

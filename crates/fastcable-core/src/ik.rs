@@ -244,13 +244,11 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
     let mut ev = evaluate_ik(model, &geometry, &maps, &s, opts);
     for iteration in 0..opts.max_iterations {
         if ev.length_ok && wrench_ok(model, &ev.statics, opts.wrench_tolerance) {
-            return Ok(solution_from(
-                &geometry,
-                s.lengths,
-                s.forces,
-                iteration,
-                ev.merit.sqrt(),
-            ));
+            return above_ground(
+                model,
+                q,
+                solution_from(&geometry, s.lengths, s.forces, iteration, ev.merit.sqrt()),
+            );
         }
         // Newton: dF_i = -C_i^-1 (r_i + g_i dl0_i); sum_i W_i dF_i = -S.
         let mut m = Matrix6::zeros();
@@ -304,13 +302,11 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
         }
     }
     if ev.length_ok && wrench_ok(model, &ev.statics, opts.wrench_tolerance) {
-        return Ok(solution_from(
-            &geometry,
-            s.lengths,
-            s.forces,
-            opts.max_iterations,
-            ev.merit.sqrt(),
-        ));
+        return above_ground(
+            model,
+            q,
+            solution_from(&geometry, s.lengths, s.forces, opts.max_iterations, ev.merit.sqrt()),
+        );
     }
     // Newton stalls with some H driven towards zero where the statics want
     // that cable slack; name the line model's slackest cable if it has one.
@@ -328,6 +324,21 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
         iterations: opts.max_iterations,
         residual: ev.merit.sqrt(),
     })
+}
+
+/// Accepts a catenary equilibrium only if no cable sags to the ground: near
+/// the edge of the wrench-feasible set the statics ask for ever longer and
+/// deeper loops (H -> 0, l0 -> infinity), which in the real installation
+/// lie on the ground and hold nothing: those poses need a slack cable.
+fn above_ground(model: &Manipulator, q: &Pose, s: IkSolution) -> Result<IkSolution> {
+    let geometry = cable_geometry(model, q);
+    for (i, (f, g)) in s.forces.iter().zip(&geometry).enumerate() {
+        let low = g.anchor.z + catenary::lowest_point_below_a(*f, model.cables()[i]);
+        if low < model.ground() {
+            return Err(CableError::SlackCable { cable: i, tension: 0.0 });
+        }
+    }
+    Ok(s)
 }
 
 /// The index and value of the smallest entry.

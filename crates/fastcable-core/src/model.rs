@@ -21,6 +21,7 @@ pub struct Manipulator {
     mass: f64,
     gravity: f64,
     home: Pose,
+    ground: f64,
 }
 
 /// The FAST 40 m similarity model of the paper's Table 1.
@@ -41,6 +42,8 @@ pub mod fast {
     pub const YOUNGS_MODULUS_PA: f64 = 1.6e11;
     /// Standard gravity (m/s^2).
     pub const GRAVITY_M_PER_S2: f64 = 9.81;
+    /// Height of the ground (the reflector's bottom, the frame origin) (m).
+    pub const GROUND_Z_M: f64 = 0.0;
     /// FK's default starting pose: above the lowest point of the workspace (m, rad).
     pub const HOME_POSE: [f64; 6] = [0.0, 0.0, 8.9, 0.0, 0.0, 0.0];
 }
@@ -114,6 +117,7 @@ impl Manipulator {
             mass: positive("mass", mass)?,
             gravity: positive("gravity", gravity)?,
             home,
+            ground: f64::NEG_INFINITY,
         })
     }
 
@@ -145,6 +149,7 @@ impl Manipulator {
             mass: PLATFORM_MASS_KG,
             gravity: GRAVITY_M_PER_S2,
             home: HOME_POSE,
+            ground: GROUND_Z_M,
         }
     }
 
@@ -188,6 +193,30 @@ impl Manipulator {
     pub fn home(&self) -> &Pose {
         &self.home
     }
+    /// Height of the ground (m): IK refuses poses whose cables would sag
+    /// below it. Minus infinity (no ground) unless set with [`Manipulator::with_ground`].
+    #[must_use]
+    pub fn ground(&self) -> f64 {
+        self.ground
+    }
+
+    /// The same manipulator with the ground at height `ground` (m); minus
+    /// infinity for none.
+    ///
+    /// # Errors
+    /// [`CableError::InvalidInput`] for NaN or plus infinity.
+    pub fn with_ground(mut self, ground: f64) -> Result<Self> {
+        if ground.is_nan() || ground == f64::INFINITY {
+            return Err(CableError::InvalidInput {
+                name: "ground",
+                value: ground,
+                reason: "must be a height or minus infinity",
+            });
+        }
+        self.ground = ground;
+        Ok(self)
+    }
+
     /// A length scale of the platform for scaling moments (m).
     #[must_use]
     pub fn platform_scale(&self) -> f64 {

@@ -316,7 +316,8 @@ fn fixed<const N: usize>(v: &[f64], name: &str) -> PyResult<[f64; N]> {
 #[pymethods]
 impl Model {
     /// Build from arrays: towers (6, 3), platform_points (k, 3), attachment
-    /// (6,) point indices, ea (6,), w (6,), mass, gravity, home (6,).
+    /// (6,) point indices, ea (6,), w (6,), mass, gravity, home (6,), ground
+    /// height (-inf for none).
     #[new]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -329,6 +330,7 @@ impl Model {
         mass: f64,
         gravity: f64,
         home: Vec<f64>,
+        ground: f64,
     ) -> PyResult<Self> {
         let t = towers.as_array();
         let p = platform_points.as_array();
@@ -354,6 +356,7 @@ impl Model {
         let cables = std::array::from_fn(|i| Cable { ea: ea[i], w: w[i] });
         let home = fixed::<6>(&home, "home")?;
         let inner = Manipulator::new(towers, &points, attachment, cables, mass, gravity, home)
+            .and_then(|m| m.with_ground(ground))
             .map_err(|e| to_pyerr(py, &e, None))?;
         Ok(Self { inner })
     }
