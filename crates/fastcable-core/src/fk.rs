@@ -135,12 +135,25 @@ fn evaluate_fk(
 /// d(wrench)/d(pose), the pose in [x, y, z, alpha, beta, gamma], at fixed
 /// unstrained lengths, with each cable's forces re-solved (sag included).
 fn wrench_jacobian(ev: &FkEval) -> Matrix6<f64> {
+    let forces = ev.cables.map(|c| c.force);
+    let jacobians = ev.cables.map(|c| c.jacobian);
+    pose_jacobian(&ev.pose, &ev.geometry, &forces, &jacobians)
+}
+
+/// d(wrench)/d(pose) from each cable's force on the platform and its
+/// derivative d force / d(B - A).
+pub(crate) fn pose_jacobian(
+    pose: &Pose,
+    geometry: &[CableGeometry; N_CABLES],
+    forces: &[Vector3<f64>; N_CABLES],
+    jacobians: &[Matrix3<f64>; N_CABLES],
+) -> Matrix6<f64> {
     // With respect to the twist (dp, dtheta): dA = dp - [r]x dtheta, d(B - A) = -dA.
     let mut jx = Matrix6::zeros();
-    for (g, cf) in ev.geometry.iter().zip(&ev.cables) {
-        let d = cf.jacobian;
+    for ((g, force), d) in geometry.iter().zip(forces).zip(jacobians) {
+        let d = *d;
         let r = skew(&g.lever);
-        let f = skew(&cf.force);
+        let f = skew(force);
         let dr = d * r;
         let rd = r * d;
         let mut fp = jx.fixed_view_mut::<3, 3>(0, 0);
@@ -152,7 +165,7 @@ fn wrench_jacobian(ev: &FkEval) -> Matrix6<f64> {
         let mut mt = jx.fixed_view_mut::<3, 3>(3, 3);
         mt += f * r + rd * r;
     }
-    let e = euler_rate_matrix(&ev.pose);
+    let e = euler_rate_matrix(pose);
     let mut t = Matrix6::identity();
     t.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
     jx * t
@@ -226,7 +239,7 @@ pub fn fk(
     validate_lengths(lengths)?;
     if let Some(g) = guess {
         validate_pose(g, "guess")?;
-        return newton(model, kind, lengths, g, data, opts);
+        return catenary_first(model, kind, lengths, g, data, opts);
     }
     let (seed, line) = line_from_home(model, lengths, opts);
     match kind {
@@ -234,14 +247,66 @@ pub fn fk(
         CableModel::Catenary => {
             // Near the edge of the line model's feasible set its FK may fail
             // where the catenary's does not: start from the seed then.
-            let start = line.map_or(seed, |s| s.pose);
-            newton(model, kind, lengths, &start, data, opts)
+            // The line solution is the natural start. Where the line model
+            // fails (its lengths leave a sagging cable slack), its seed, and
+            // last the home pose, from which the energy descent still finds
+            // the equilibrium, if more slowly.
+            let first = line.map_or(seed, |s| s.pose);
+            catenary_first(model, kind, lengths, &first, data, opts)
+                .or_else(|_| catenary_first(model, kind, lengths, &seed, data, opts))
+                .or_else(|_| {
+                    let long = KinematicsOptions {
+                        max_iterations: opts.max_iterations.max(200),
+                        ..*opts
+                    };
+                    catenary_first(model, kind, lengths, model.home(), data, &long)
+                })
         }
     }
 }
 
-/// The line model's FK with no guess: Newton from the home pose on the
-/// inverse map, IK_line(q) = lengths (with a finite-difference Jacobian),
+/// The catenary's coupled Newton (fast, from a good start), then the energy
+/// Newton where it does not converge; the line model goes straight to the latter.
+fn catenary_first(
+    model: &Manipulator,
+    kind: CableModel,
+    lengths: &[f64; N_CABLES],
+    start: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+) -> Result<FkSolution> {
+    if kind == CableModel::Catenary {
+        let warm = data.warm;
+        let geometry = cable_geometry(model, start);
+        let forces = (0..N_CABLES).try_fold([EndForces::default(); N_CABLES], |mut acc, i| {
+            let g = &geometry[i];
+            let w = warm[i].map(|w| w.predict(g));
+            let s = crate::catenary::solve(g.span, g.height, lengths[i], model.cables()[i], w, &opts.cable).ok()?;
+            acc[i] = s.forces;
+            Some(acc)
+        });
+        if let Some(forces) = forces {
+            if let Ok(s) = crate::fk_coupled::coupled_newton(model, lengths, start, forces, opts) {
+                let geometry = cable_geometry(model, &s.pose);
+                for (i, w) in data.warm.iter_mut().enumerate() {
+                    let ev = crate::catenary::evaluate(s.forces[i], lengths[i], model.cables()[i]);
+                    let (_, gain) = crate::force::catenary_jacobian(&geometry[i], s.forces[i], &ev);
+                    *w = Some(WarmStart {
+                        forces: s.forces[i],
+                        span: geometry[i].span,
+                        height: geometry[i].height,
+                        gain,
+                    });
+                }
+                return Ok(s);
+            }
+        }
+    }
+    newton(model, kind, lengths, start, data, opts)
+}
+
+/// The line model's FK with no guess: quasi-Newton from the home pose on the
+/// inverse map, IK_line(q) = lengths (Broyden from a finite-difference Jacobian),
 /// whose iterates are poses, so it needs no feasible path in length space;
 /// then the energy Newton of [`newton`] from there for the exact
 /// equilibrium and its checks. Returns the seed with the result.
@@ -250,12 +315,24 @@ fn line_from_home(
     lengths: &[f64; N_CABLES],
     opts: &KinematicsOptions,
 ) -> (Pose, Result<FkSolution>) {
+    let (q, iterations) = inverse_map_seed(model, lengths);
+    let line = newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
+        iterations: s.iterations + iterations,
+        ..s
+    });
+    (q, line)
+}
+
+/// Quasi-Newton from the home pose on IK_line(q) = lengths, with signed
+/// tensions so that the map stays smooth through slackness. Returns the last
+/// iterate and the iterations.
+fn inverse_map_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> (Pose, u32) {
     let mut q = *model.home();
     let mut iterations = 0;
+    let cables = model.cables();
     let lengths_at = |q: &Pose| -> Option<Vector6<f64>> {
         let geometry = cable_geometry(model, q);
         let t = signed_line_tensions(model, &geometry).ok()?;
-        let cables = model.cables();
         Some(Vector6::from_fn(|i, _| {
             crate::line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea) - lengths[i]
         }))
@@ -266,22 +343,19 @@ fn line_from_home(
         // of the small platform only weakly, and a full Newton step from far
         // away can rotate onto another root of the same lengths.
         let mut positions_only = true;
+        // A finite-difference Jacobian at home, then Broyden's update: one
+        // line IK per iteration.
+        let mut jac = Matrix6::zeros();
+        for k in 0..6 {
+            let h = 1e-7 * (1.0 + q[k].abs());
+            let mut qk = q;
+            qk[k] += h;
+            if let Some(fk) = lengths_at(&qk) {
+                jac.set_column(k, &((fk - f) / h));
+            }
+        }
         for _ in 0..40 {
             iterations += 1;
-            let mut jac = Matrix6::zeros();
-            let mut ok = true;
-            for k in 0..6 {
-                let h = 1e-7 * (1.0 + q[k].abs());
-                let mut qk = q;
-                qk[k] += h;
-                match lengths_at(&qk) {
-                    Some(fk) => jac.set_column(k, &((fk - f) / h)),
-                    None => ok = false,
-                }
-            }
-            if !ok {
-                break;
-            }
             let dq = if positions_only {
                 let j3 = jac.fixed_columns::<3>(0);
                 let Some(dp) = (j3.transpose() * j3).lu().solve(&(-(j3.transpose() * f))) else {
@@ -320,6 +394,11 @@ fn line_from_home(
             if positions_only && ft.norm() > 0.5 * f.norm() {
                 positions_only = false;
             }
+            let step = Vector6::from_fn(|i, _| trial[i] - q[i]);
+            let ss = step.norm_squared();
+            if ss > 0.0 {
+                jac += (ft - f - jac * step) * step.transpose() / ss;
+            }
             q = trial;
             f = ft;
             // The energy Newton below takes it from here to full accuracy.
@@ -328,11 +407,7 @@ fn line_from_home(
             }
         }
     }
-    let line = newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
-        iterations: s.iterations + iterations,
-        ..s
-    });
-    (q, line)
+    (q, iterations)
 }
 
 /// Damped Newton on the pose from `start` (see [`fk`]).
@@ -418,13 +493,7 @@ fn newton(
             residual: ev.merit.sqrt(),
         });
     }
-    let r = rotation(&ev.pose);
-    if r[(2, 2)] <= 0.0 {
-        return Err(CableError::Flipped {
-            tilt: r[(2, 2)].clamp(-1.0, 1.0).acos(),
-        });
-    }
-    let pose = canonical_pose(&ev.pose, &start);
+    let pose = upright_pose(&ev.pose, &start)?;
     if kind == CableModel::Line {
         let t: Vec<f64> = ev.cables.iter().map(|c| c.tension).collect();
         check_tensions(&t)?;
@@ -435,6 +504,17 @@ fn newton(
         iterations,
         residual: ev.merit.sqrt(),
     })
+}
+
+/// Refuses a flipped platform; else [`canonical_pose`].
+pub(crate) fn upright_pose(q: &Pose, start: &Pose) -> Result<Pose> {
+    let r = rotation(q);
+    if r[(2, 2)] <= 0.0 {
+        return Err(CableError::Flipped {
+            tilt: r[(2, 2)].clamp(-1.0, 1.0).acos(),
+        });
+    }
+    Ok(canonical_pose(q, start))
 }
 
 /// The same orientation with beta in [-pi/2, pi/2] and alpha, gamma within

@@ -16,6 +16,7 @@ pub mod batch;
 pub mod catenary;
 pub mod error;
 pub mod fk;
+mod fk_coupled;
 pub mod force;
 pub mod geometry;
 pub mod ik;
