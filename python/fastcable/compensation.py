@@ -24,7 +24,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -49,6 +49,7 @@ __all__ = [
 ]
 
 Float = npt.NDArray[np.float64]
+Scaling = Literal["whitened", "diagonal"]
 
 #: The polynomial's coefficient names, in the order of :meth:`Polynomial.as_array`.
 COEFFICIENT_NAMES: tuple[str, ...] = ("a1", "a2", "b1", "b2", "c1", "c2", "d")
@@ -247,8 +248,11 @@ class FitProblem:
         Poses evaluated through the catenary FK so far.
     """
 
-    def __init__(self, robot: Manipulator, poses: npt.ArrayLike) -> None:
+    def __init__(
+        self, robot: Manipulator, poses: npt.ArrayLike, *, scaling: Scaling = "whitened"
+    ) -> None:
         self.robot = robot
+        self.scaling = scaling
         self.poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
         if len(self.poses) == 0:
             raise ValueError("poses must hold at least one pose")
@@ -256,8 +260,13 @@ class FitProblem:
         self.lengths: Float = ik.lengths
         self.features: Float = Polynomial.features(ik.span, ik.height, ik.H)
         a = self.features.reshape(-1, 7)
-        _, s, vt = np.linalg.svd(a, full_matrices=False)
-        self.transform: Float = vt.T @ np.diag(math.sqrt(a.shape[0]) / s) * 1e-3
+        if scaling == "whitened":
+            _, s, vt = np.linalg.svd(a, full_matrices=False)
+            self.transform: Float = vt.T @ np.diag(math.sqrt(a.shape[0]) / s) * 1e-3
+        elif scaling == "diagonal":
+            self.transform = np.diag(1e-3 / np.sqrt(np.mean(a**2, axis=0)))
+        else:
+            raise ValueError(f'scaling must be "whitened" or "diagonal", got {scaling!r}')
         self.evaluations = 0
 
     def coefficients(self, u: npt.ArrayLike) -> Float:
@@ -346,6 +355,7 @@ def fit_ga(
     popsize: int = 10,
     maxiter: int = 150,
     bound_mm: float = 30.0,
+    scaling: Scaling = "whitened",
     eps0_mm: float = 1.0,
     penalty: float = 10.0,
     tol: float = 1e-3,
@@ -393,7 +403,7 @@ def fit_ga(
     Fit
     """
     t0 = time.perf_counter()
-    problem = FitProblem(robot, poses)
+    problem = FitProblem(robot, poses, scaling=scaling)
     history: list[float] = []
 
     def objective(u: Float) -> Float:  # u: (7, S), scipy's vectorized layout
