@@ -17,7 +17,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -182,6 +182,10 @@ class StudyResult:
         What the printed coefficients give, and under a few alternative readings.
     speed : dict
         Measured wall time per pose of IK and FK (microseconds).
+    map_poses : (m, 6) ndarray
+        A polar grid on the crown surface and on the workspace's top (m, rad).
+    map_line : ErrorSet
+        The line model's error on ``map_poses``.
     timings : dict of str to float
         Wall time of each step (s).
     seconds : float
@@ -203,6 +207,8 @@ class StudyResult:
     trajectories: dict[str, TrajectoryResult]
     paper_diagnostics: dict[str, Any]
     speed: dict[str, float]
+    map_poses: Float
+    map_line: ErrorSet
     timings: dict[str, float] = field(default_factory=dict)
     seconds: float = 0.0
 
@@ -385,6 +391,10 @@ def run_study(
         )
         ik_line = robot.ik(val_poses, cable="line")
         needed = robot.ik(val_poses, cable="catenary").lengths - ik_line.lengths
+        map_poses = workspace.grid(9, 24, [0.0, 1.0])
+        map_line = ErrorSet.of(
+            pose_errors(robot, map_poses, commanded_lengths(robot, map_poses, None)), map_poses
+        )
         timings["line model error"] = time.perf_counter() - t
 
         # -- fits
@@ -466,11 +476,8 @@ def run_study(
         trajectories=traj_results,
         paper_diagnostics=diag,
         speed=speed,
+        map_poses=map_poses,
+        map_line=map_line,
         timings=timings,
         seconds=time.perf_counter() - t_start,
     )
-
-
-def with_seconds(result: StudyResult, seconds: float) -> StudyResult:
-    """A copy of ``result`` with its total run time replaced (s)."""
-    return replace(result, seconds=seconds)

@@ -123,6 +123,16 @@ fn ln1p_over(t: f64) -> f64 {
     }
 }
 
+/// ln(1 + w c) / w with c = num / den, also where c overflows.
+fn log_ratio_over_w(num: f64, den: f64, w: f64) -> f64 {
+    let c = num / den;
+    if c.is_finite() {
+        c * ln1p_over(w * c)
+    } else {
+        (w.ln() + num.ln() - den.ln()) / w
+    }
+}
+
 /// asinh(v / hf) for v >= 0, hf > 0, without overflowing the ratio.
 fn asinh_ratio(v: f64, hf: f64) -> f64 {
     let r = v / hf;
@@ -139,12 +149,10 @@ fn asinh_ratio(v: f64, hf: f64) -> f64 {
 fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, l0: f64, w: f64) -> f64 {
     if va >= 0.0 {
         // asinh(a) - asinh(b) = ln((V_B + T_B) / (V_A + T_A)) = ln1p(w c)
-        let c = l0 * (1.0 + (va + vb) / (ta + tb)) / (va + ta);
-        c * ln1p_over(w * c)
+        log_ratio_over_w(l0 * (1.0 + (va + vb) / (ta + tb)), va + ta, w)
     } else if vb <= 0.0 {
         // Mirror image: the cable runs downhill from A all the way.
-        let c = l0 * (1.0 - (va + vb) / (ta + tb)) / (tb - vb);
-        c * ln1p_over(w * c)
+        log_ratio_over_w(l0 * (1.0 - (va + vb) / (ta + tb)), tb - vb, w)
     } else if hf > 0.0 {
         (asinh_ratio(vb, hf) + asinh_ratio(-va, hf)) / w
     } else {
@@ -202,6 +210,13 @@ pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
     positive("l0", l0)?;
     let cable = Cable::new(cable.ea, cable.w)?;
     let e = evaluate(forces, l0, cable);
+    if e.span.is_nan() || e.height.is_nan() {
+        return Err(CableError::InvalidInput {
+            name: "H",
+            value: forces.horizontal,
+            reason: "the forces and cable give a shape beyond floating point range",
+        });
+    }
     Ok((e.span, e.height))
 }
 
@@ -210,6 +225,15 @@ fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Ca
     finite("height", height)?;
     positive("l0", l0)?;
     let cable = Cable::new(cable.ea, cable.w)?;
+    let weight = cable.w * l0;
+    let sag_stretch = weight * l0 / cable.ea;
+    if !(weight.is_finite() && sag_stretch.is_finite() && (l0 / cable.ea).is_finite()) {
+        return Err(CableError::InvalidInput {
+            name: "w",
+            value: cable.w,
+            reason: "the cable's weight w l0 or its stretch w l0^2 / EA overflows",
+        });
+    }
     if span == 0.0 && height == 0.0 {
         return Err(CableError::InvalidInput {
             name: "span",
@@ -306,8 +330,15 @@ pub fn solve(
 ) -> Result<Solution> {
     let cable = validate_geometry(span, height, l0, cable)?;
     if span == 0.0 {
+        let forces = solve_vertical(height, l0, cable);
+        if !finite_forces(&forces) {
+            return Err(CableError::NotConverged {
+                iterations: 0,
+                residual: f64::INFINITY,
+            });
+        }
         return Ok(Solution {
-            forces: solve_vertical(height, l0, cable),
+            forces,
             iterations: 0,
             residual: 0.0,
         });
@@ -319,7 +350,7 @@ pub fn solve(
     // corner H, V_A -> 0 (a near-vertical cable with a slack lower end),
     // where the bracketed solve takes over with the rest of the budget.
     let newton_budget = options.max_iterations.min(40);
-    match newton(span, height, l0, cable, warm, tol, newton_budget) {
+    let result = match newton(span, height, l0, cable, warm, tol, newton_budget) {
         Err(CableError::NotConverged { iterations, .. }) if options.max_iterations > newton_budget => {
             bracketed(span, height, l0, cable, tol, options.max_iterations - newton_budget).map(|s| Solution {
                 iterations: s.iterations + iterations,
@@ -327,7 +358,19 @@ pub fn solve(
             })
         }
         other => other,
+    };
+    // Absurd but finite inputs can still overflow inside the iteration.
+    match result {
+        Ok(s) if !(finite_forces(&s.forces) && s.residual.is_finite()) => Err(CableError::NotConverged {
+            iterations: s.iterations,
+            residual: f64::INFINITY,
+        }),
+        other => other,
     }
+}
+
+fn finite_forces(f: &EndForces) -> bool {
+    f.horizontal.is_finite() && f.vertical_a.is_finite()
 }
 
 /// Backtracking Newton on (H, V_A).

@@ -1,0 +1,347 @@
+"""The study's figures (matplotlib, Agg backend): PNG files a person can read at a glance.
+
+Each function draws one figure from a :class:`~fastcable.study.StudyResult`,
+saves it to ``path`` and returns the path. Every axis carries its unit;
+log axes clip values below a stated floor and say so in the legend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from fastcable.cable import catenary_profile  # noqa: E402
+from fastcable.compensation import PAPER_RMS_MM  # noqa: E402
+from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult  # noqa: E402
+from fastcable.trajectories import PAPER_MEASURED_RMS_MM  # noqa: E402
+
+__all__ = [
+    "COLORS",
+    "FLOOR_MM",
+    "FLOOR_MRAD",
+    "plot_cable_profiles",
+    "plot_compensation",
+    "plot_convergence",
+    "plot_line_model_error",
+    "plot_trajectory",
+    "save_all",
+]
+
+Float = npt.NDArray[np.float64]
+
+#: Values below these are drawn at the floor on log axes (mm, mrad).
+FLOOR_MM: float = 1e-6
+FLOOR_MRAD: float = 1e-6
+#: One colour per strategy, the same in every figure.
+COLORS: dict[str, str] = {
+    "line": "#d62728",
+    "paper": "#ff7f0e",
+    "ga": "#1f77b4",
+    "least_squares": "#2ca02c",
+    "catenary": "#7f7f7f",
+}
+_STYLE: dict[str, Any] = {
+    "font.size": 11,
+    "axes.titlesize": 12,
+    "axes.labelsize": 11,
+    "legend.fontsize": 9.5,
+    "xtick.labelsize": 10,
+    "ytick.labelsize": 10,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "figure.dpi": 110,
+    "savefig.dpi": 110,
+}
+
+
+@contextmanager
+def _style() -> Iterator[None]:
+    with plt.rc_context(_STYLE):
+        yield
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _height_above_crown(result: StudyResult, poses: Float) -> Float:
+    ws = result.workspace
+    r = np.hypot(poses[:, 0] - ws.center[0], poses[:, 1] - ws.center[1])
+    out: Float = poses[:, 2] - ws.crown(r)
+    return out
+
+
+def _radius(result: StudyResult, poses: Float) -> Float:
+    ws = result.workspace
+    out: Float = np.hypot(poses[:, 0] - ws.center[0], poses[:, 1] - ws.center[1])
+    return out
+
+
+def plot_line_model_error(result: StudyResult, path: Path) -> Path:
+    """The line model's modeling error (eq. 28) over the held-out workspace samples."""
+    q = result.validation_poses
+    e = result.validation["line"]
+    r = _radius(result, q)
+    dz = _height_above_crown(result, q)
+    with _style():
+        fig, ax = plt.subplots(1, 3, figsize=(16, 4.8), gridspec_kw={"width_ratios": [1.1, 1, 1]})
+        sc = ax[0].scatter(q[:, 0], q[:, 1], c=e.position_mm, s=9, cmap="viridis")
+        ax[0].set_aspect("equal")
+        ax[0].set_xlabel("x (m)")
+        ax[0].set_ylabel("y (m)")
+        ax[0].set_title("(a) position error |ε| seen from above")
+        fig.colorbar(sc, ax=ax[0], label="|ε| (mm)", shrink=0.9)
+
+        sc1 = ax[1].scatter(r, e.position_mm, c=dz, s=9, cmap="plasma")
+        ax[1].set_xlabel("horizontal radius r (m)")
+        ax[1].set_ylabel("position error |ε| (mm)")
+        ax[1].set_title("(b) position error against radius")
+        fig.colorbar(sc1, ax=ax[1], label="height above crown (m)", shrink=0.9)
+
+        sc2 = ax[2].scatter(r, e.orientation_mrad, c=dz, s=9, cmap="plasma")
+        ax[2].set_xlabel("horizontal radius r (m)")
+        ax[2].set_ylabel("orientation error (mrad)")
+        ax[2].set_title("(c) orientation error against radius")
+        fig.colorbar(sc2, ax=ax[2], label="height above crown (m)", shrink=0.9)
+        s = e.summary()
+        fig.suptitle(
+            f"Line model alone, FK through the exact catenary: RMS {s['rms_mm']:.2f} mm, "
+            f"max {s['max_mm']:.2f} mm, RMS {s['rms_mrad']:.2f} mrad "
+            f"({len(q)} held-out poses)",
+            y=1.02,
+        )
+        return _save(fig, path)
+
+
+def plot_compensation(result: StudyResult, path: Path) -> Path:
+    """The polynomial's correction against the exact one, and the residual error after it."""
+    q = result.validation_poses
+    need_mm = result.needed_correction.ravel() * 1e3
+    with _style():
+        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5))
+        a = ax[0, 0]
+        lo, hi = float(need_mm.min()), float(need_mm.max())
+        a.plot([lo, hi], [lo, hi], color="k", lw=1, ls="--", label="exact (dl0 = needed)")
+        for name in ("paper", "ga", "least_squares"):
+            a.scatter(
+                need_mm,
+                result.corrections[name].ravel() * 1e3,
+                s=4,
+                alpha=0.5,
+                color=COLORS[name],
+                label=STRATEGY_LABELS[name],
+            )
+        a.set_xlabel("needed correction per cable: l0_catenary − l0_line (mm)")
+        a.set_ylabel("polynomial's correction dl0 (mm)")
+        a.set_title("(a) eq. 34's correction against the exact one")
+        a.legend(loc="upper left", markerscale=3)
+
+        a = ax[0, 1]
+        all_err = np.concatenate(
+            [result.validation[s].position_mm for s in ("line", "paper", "ga", "least_squares")]
+        )
+        pos = all_err[np.isfinite(all_err) & (all_err > 0)]
+        bins = np.geomspace(max(float(pos.min()), 1e-4) * 0.8, float(pos.max()) * 1.25, 70)
+        for name in ("line", "paper", "ga", "least_squares"):
+            v = result.validation[name]
+            a.hist(
+                v.position_mm,
+                bins=bins,
+                histtype="stepfilled",
+                alpha=0.45,
+                color=COLORS[name],
+                label=f"{STRATEGY_LABELS[name]}: RMS {v.summary()['rms_mm']:.3g} mm",
+            )
+        a.axvline(1.0, color="k", ls="--", lw=1, label="eq. 30 bound ε0 = 1 mm")
+        a.axvline(PAPER_RMS_MM, color="k", ls=":", lw=1.2, label="paper's fit: RMS 0.788 mm")
+        a.set_xscale("log")
+        a.set_xlabel("held-out position error |ε| (mm, log scale)")
+        a.set_ylabel("number of poses")
+        a.set_title("(b) held-out position error after compensation")
+        a.legend(loc="upper center", fontsize=8.5)
+
+        for a, name in ((ax[1, 0], "ga"), (ax[1, 1], "least_squares")):
+            v = result.validation[name]
+            sc = a.scatter(q[:, 0], q[:, 1], c=v.position_mm, s=9, cmap="viridis")
+            a.set_aspect("equal")
+            a.set_xlabel("x (m)")
+            a.set_ylabel("y (m)")
+            s = v.summary()
+            a.set_title(
+                f"({'c' if name == 'ga' else 'd'}) residual after {name}: "
+                f"RMS {s['rms_mm']:.3f}, max {s['max_mm']:.3f} mm"
+            )
+            fig.colorbar(sc, ax=a, label="|ε| (mm)", shrink=0.9)
+        return _save(fig, path)
+
+
+def plot_convergence(result: StudyResult, path: Path) -> Path:
+    """Best fit-set objective against iteration for both fits."""
+    ga = result.fits["ga"]
+    ls = result.fits["least_squares"]
+    with _style():
+        fig, ax = plt.subplots(1, 2, figsize=(13, 4.5))
+        ax[0].semilogy(np.arange(1, len(ga.history) + 1), ga.history, color=COLORS["ga"])
+        ax[0].axhline(PAPER_RMS_MM, color="k", ls=":", label="paper's fit: RMS 0.788 mm")
+        ax[0].axhline(ls.rms_mm, color=COLORS["least_squares"], ls="--", label="least squares")
+        ax[0].set_xlabel("generation")
+        ax[0].set_ylabel("best objective: RMS + penalty (mm)")
+        ax[0].set_title(
+            f"(a) GA: {ga.iterations} generations, {ga.nfev:,} FK poses, {ga.seconds:.1f} s"
+        )
+        ax[0].legend()
+        steps = np.arange(0, len(ls.history) + 1)
+        line_rms = float(np.sqrt(np.mean(np.sum(_line_fit_errors(result) ** 2, axis=1))))
+        ax[1].semilogy(steps, [line_rms, *ls.history], "o-", color=COLORS["least_squares"])
+        ax[1].axhline(PAPER_RMS_MM, color="k", ls=":", label="paper's fit: RMS 0.788 mm")
+        ax[1].set_xlabel("Gauss-Newton step")
+        ax[1].set_ylabel("fit-set RMS position error (mm)")
+        ax[1].set_xticks(steps)
+        ax[1].set_title(
+            f"(b) least squares: {ls.iterations} steps, {ls.nfev:,} FK poses, {ls.seconds:.2f} s"
+        )
+        ax[1].legend()
+        return _save(fig, path)
+
+
+def _line_fit_errors(result: StudyResult) -> Float:
+    """Line-model position error vectors on the fit set (mm), (n, 3)."""
+    from fastcable.compensation import commanded_lengths, pose_errors
+
+    q = result.fit_poses
+    e = pose_errors(result.robot, q, commanded_lengths(result.robot, q, None))
+    out: Float = e[:, :3] * 1e3
+    return out
+
+
+def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
+    """Pose error against time along one trajectory for every strategy (cf. the paper's Figs. 12-14)."""
+    tr = result.trajectories[name]
+    t = tr.trajectory.times
+    with _style():
+        fig, ax = plt.subplots(2, 1, figsize=(12, 8.5), sharex=True)
+        for s in STRATEGIES:
+            v = tr.errors[s]
+            summ = v.summary()
+            clipped = s == "catenary"
+            lab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mm']:.3g} mm"
+            if clipped:
+                lab = f"{STRATEGY_LABELS[s]}: max {summ['max_mm']:.1e} mm (drawn at ≥ 1e-6)"
+            ax[0].plot(
+                t, np.maximum(v.position_mm, FLOOR_MM), color=COLORS[s], lw=1.3, label=lab
+            )
+            olab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mrad']:.3g} mrad"
+            ax[1].plot(
+                t, np.maximum(v.orientation_mrad, FLOOR_MRAD), color=COLORS[s], lw=1.3, label=olab
+            )
+        ax[0].axhline(
+            PAPER_MEASURED_RMS_MM[name],
+            color="k",
+            ls="--",
+            lw=1,
+            label=f"paper's measured RMS on the real model: {PAPER_MEASURED_RMS_MM[name]} mm",
+        )
+        ax[0].set_yscale("log")
+        ax[0].set_ylim(FLOOR_MM * 0.5, 200)
+        ax[0].set_ylabel("position error |ε| (mm, log)")
+        ax[0].set_title(
+            f"{name} trajectory: {len(t)} poses at {result.config.rate_hz:g} Hz, "
+            f"{tr.trajectory.speed * 1e3:g} mm/s, {tr.trajectory.path_length:.3f} m"
+        )
+        ax[0].legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+        ax[1].set_yscale("log")
+        ax[1].set_ylim(FLOOR_MRAD * 0.5, 200)
+        ax[1].set_ylabel("orientation error (mrad, log)")
+        ax[1].set_xlabel("time (s)")
+        ax[1].legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+        ax[1].text(
+            0.01,
+            0.03,
+            f"values below {FLOOR_MRAD:g} are drawn at {FLOOR_MRAD:g}",
+            transform=ax[1].transAxes,
+            fontsize=9,
+        )
+        return _save(fig, path)
+
+
+#: Poses of the cable-profile figure: (label, pose).
+PROFILE_POSES: tuple[tuple[str, tuple[float, ...]], ...] = (
+    ("workspace bottom (0, 0, 8.4) m, level", (0.0, 0.0, 8.4, 0.0, 0.0, 0.0)),
+    ("arc end (2, 0, 8.7) m, β = −6°", (2.0, 0.0, 8.7, 0.0, -np.radians(6.0), 0.0)),
+    ("line top (0, 0, 9.4) m, level", (0.0, 0.0, 9.4, 0.0, 0.0, 0.0)),
+)
+
+
+def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float = 20.0) -> Path:
+    """The six catenaries at a few poses, the sag below the chord exaggerated ``exaggeration`` x."""
+    robot = result.robot
+    cmap = plt.get_cmap("tab10")
+    with _style():
+        fig, ax = plt.subplots(1, len(PROFILE_POSES), figsize=(16, 5.2), sharey=True)
+        for k, (label, pose) in enumerate(PROFILE_POSES):
+            a = ax[k]
+            ik = robot.ik(np.array(pose), cable="catenary")
+            z_a = robot.towers[:, 2] - ik.height
+            seen: list[tuple[float, float]] = []
+            for i in range(6):
+                prof = catenary_profile(
+                    float(ik.H[i]), float(ik.V_A[i]), float(ik.lengths[i]), robot.ea[i], robot.w[i]
+                )
+                x, z = prof[:, 0], prof[:, 1]
+                span, h = float(ik.span[i]), float(ik.height[i])
+                chord = h * x / span
+                sag = chord - z
+                zp = z_a[i] + chord - exaggeration * sag
+                key = (round(span, 4), round(h, 4))
+                dup = key in seen
+                seen.append(key)
+                if dup:
+                    continue
+                same = [j + 1 for j in range(6) if (round(float(ik.span[j]), 4), round(float(ik.height[j]), 4)) == key]
+                who = "cables " + ", ".join(map(str, same)) if len(same) > 1 else f"cable {i + 1}"
+                a.plot(x, z_a[i] + chord, color=cmap(i), ls="--", lw=0.9)
+                a.plot(
+                    x,
+                    zp,
+                    color=cmap(i),
+                    lw=1.8,
+                    label=f"{who}: sag {sag.max() * 1e3:.0f} mm, H {ik.H[i]:.0f} N",
+                )
+            a.set_title(label, fontsize=11)
+            a.set_xlabel("horizontal distance from the platform point A (m)")
+            a.legend(loc="upper left", fontsize=8.5)
+        ax[0].set_ylabel("height z (m)")
+        fig.suptitle(
+            f"Cable profiles by the elastic catenary (solid), sag below the chord (dashed) "
+            f"exaggerated {exaggeration:g}x",
+            y=1.01,
+        )
+        return _save(fig, path)
+
+
+def save_all(result: StudyResult, out: Path) -> dict[str, Path]:
+    """Draw every figure into directory ``out``; returns {figure key: path}."""
+    out = Path(out)
+    paths = {
+        "line_model_error": plot_line_model_error(result, out / "line_model_error.png"),
+        "compensation": plot_compensation(result, out / "compensation.png"),
+        "convergence": plot_convergence(result, out / "convergence.png"),
+    }
+    for name in result.trajectories:
+        paths[f"trajectory_{name}"] = plot_trajectory(result, name, out / f"trajectory_{name}.png")
+    paths["cable_profiles"] = plot_cable_profiles(result, out / "cable_profiles.png")
+    return paths
