@@ -92,37 +92,51 @@ def _radius(result: StudyResult, poses: Float) -> Float:
 
 
 def plot_line_model_error(result: StudyResult, path: Path) -> Path:
-    """The line model's modeling error (eq. 28) over the held-out workspace samples."""
+    """The line model's modeling error (eq. 28) over the workspace.
+
+    Maps of |eps| on the crown surface and on the workspace's top (a polar
+    grid), and |eps| and the orientation error of the held-out samples
+    against the radius.
+    """
     q = result.validation_poses
     e = result.validation["line"]
     r = _radius(result, q)
     dz = _height_above_crown(result, q)
+    mq = result.map_poses
+    me = result.map_line.position_mm
+    mdz = _height_above_crown(result, mq)
+    top = mdz > 0.5 * result.workspace.thickness
+    levels = np.linspace(float(np.nanmin(me)), float(np.nanmax(me)), 15)
     with _style():
-        fig, ax = plt.subplots(1, 3, figsize=(16, 4.8), gridspec_kw={"width_ratios": [1.1, 1, 1]})
-        sc = ax[0].scatter(q[:, 0], q[:, 1], c=e.position_mm, s=9, cmap="viridis")
-        ax[0].set_aspect("equal")
-        ax[0].set_xlabel("x (m)")
-        ax[0].set_ylabel("y (m)")
-        ax[0].set_title("(a) position error |ε| seen from above")
-        fig.colorbar(sc, ax=ax[0], label="|ε| (mm)", shrink=0.9)
+        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5), layout="constrained")
+        for a, sel, where in (
+            (ax[0, 0], ~top, "on the crown surface (workspace bottom)"),
+            (ax[0, 1], top, f"{result.workspace.thickness:g} m above the crown (workspace top)"),
+        ):
+            cs = a.tricontourf(mq[sel, 0], mq[sel, 1], me[sel], levels=levels, cmap="viridis")
+            a.plot(mq[sel, 0], mq[sel, 1], "k.", ms=1.5, alpha=0.4)
+            a.set_aspect("equal")
+            a.set_xlabel("x (m)")
+            a.set_ylabel("y (m)")
+            a.set_title(f"({'a' if a is ax[0, 0] else 'b'}) |ε| {where}", fontsize=11)
+        fig.colorbar(cs, ax=ax[0, :], label="line-model position error |ε| (mm)", shrink=0.85)
 
-        sc1 = ax[1].scatter(r, e.position_mm, c=dz, s=9, cmap="plasma")
-        ax[1].set_xlabel("horizontal radius r (m)")
-        ax[1].set_ylabel("position error |ε| (mm)")
-        ax[1].set_title("(b) position error against radius")
-        fig.colorbar(sc1, ax=ax[1], label="height above crown (m)", shrink=0.9)
-
-        sc2 = ax[2].scatter(r, e.orientation_mrad, c=dz, s=9, cmap="plasma")
-        ax[2].set_xlabel("horizontal radius r (m)")
-        ax[2].set_ylabel("orientation error (mrad)")
-        ax[2].set_title("(c) orientation error against radius")
-        fig.colorbar(sc2, ax=ax[2], label="height above crown (m)", shrink=0.9)
+        sc1 = ax[1, 0].scatter(r, e.position_mm, c=dz, s=8, cmap="plasma")
+        ax[1, 0].set_xlabel("horizontal radius r (m)")
+        ax[1, 0].set_ylabel("position error |ε| (mm)")
+        ax[1, 0].set_title(f"(c) position error of {len(q)} held-out poses")
+        sc2 = ax[1, 1].scatter(r, e.orientation_mrad, c=dz, s=8, cmap="plasma")
+        ax[1, 1].set_xlabel("horizontal radius r (m)")
+        ax[1, 1].set_ylabel("orientation error (mrad)")
+        ax[1, 1].set_title("(d) orientation error of the same poses")
+        fig.colorbar(sc2, ax=ax[1, :], label="height above the crown (m)", shrink=0.85)
+        del sc1
         s = e.summary()
+        ez = e.errors[:, 2] * 1e3
         fig.suptitle(
-            f"Line model alone, FK through the exact catenary: RMS {s['rms_mm']:.2f} mm, "
-            f"max {s['max_mm']:.2f} mm, RMS {s['rms_mrad']:.2f} mrad "
-            f"({len(q)} held-out poses)",
-            y=1.02,
+            f"Line model alone, FK through the exact catenary (held-out): RMS {s['rms_mm']:.2f} mm,"
+            f" max {s['max_mm']:.2f} mm (the platform sits {np.mean(ez):.1f} mm high on average);"
+            f" RMS {s['rms_mrad']:.2f} mrad"
         )
         return _save(fig, path)
 
@@ -132,7 +146,7 @@ def plot_compensation(result: StudyResult, path: Path) -> Path:
     q = result.validation_poses
     need_mm = result.needed_correction.ravel() * 1e3
     with _style():
-        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5))
+        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5), layout="constrained")
         a = ax[0, 0]
         lo, hi = float(need_mm.min()), float(need_mm.max())
         a.plot([lo, hi], [lo, hi], color="k", lw=1, ls="--", label="exact (dl0 = needed)")
@@ -172,7 +186,8 @@ def plot_compensation(result: StudyResult, path: Path) -> Path:
         a.set_xlabel("held-out position error |ε| (mm, log scale)")
         a.set_ylabel("number of poses")
         a.set_title("(b) held-out position error after compensation")
-        a.legend(loc="upper center", fontsize=8.5)
+        a.legend(loc="upper left", fontsize=8.5)
+        a.set_ylim(0, a.get_ylim()[1] * 1.45)
 
         for a, name in ((ax[1, 0], "ga"), (ax[1, 1], "least_squares")):
             v = result.validation[name]
@@ -182,8 +197,9 @@ def plot_compensation(result: StudyResult, path: Path) -> Path:
             a.set_ylabel("y (m)")
             s = v.summary()
             a.set_title(
-                f"({'c' if name == 'ga' else 'd'}) residual after {name}: "
-                f"RMS {s['rms_mm']:.3f}, max {s['max_mm']:.3f} mm"
+                f"({'c' if name == 'ga' else 'd'}) held-out |ε| after the {STRATEGY_LABELS[name]}:\n"
+                f"RMS {s['rms_mm']:.3f} mm, max {s['max_mm']:.3f} mm",
+                fontsize=11,
             )
             fig.colorbar(sc, ax=a, label="|ε| (mm)", shrink=0.9)
         return _save(fig, path)
@@ -194,7 +210,7 @@ def plot_convergence(result: StudyResult, path: Path) -> Path:
     ga = result.fits["ga"]
     ls = result.fits["least_squares"]
     with _style():
-        fig, ax = plt.subplots(1, 2, figsize=(13, 4.5))
+        fig, ax = plt.subplots(1, 2, figsize=(13, 4.5), layout="constrained")
         ax[0].semilogy(np.arange(1, len(ga.history) + 1), ga.history, color=COLORS["ga"])
         ax[0].axhline(PAPER_RMS_MM, color="k", ls=":", label="paper's fit: RMS 0.788 mm")
         ax[0].axhline(ls.rms_mm, color=COLORS["least_squares"], ls="--", label="least squares")
@@ -233,18 +249,21 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
     tr = result.trajectories[name]
     t = tr.trajectory.times
     with _style():
-        fig, ax = plt.subplots(2, 1, figsize=(12, 8.5), sharex=True)
+        fig, ax = plt.subplots(2, 1, figsize=(12, 8.5), sharex=True, layout="constrained")
         for s in STRATEGIES:
             v = tr.errors[s]
             summ = v.summary()
-            clipped = s == "catenary"
             lab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mm']:.3g} mm"
-            if clipped:
-                lab = f"{STRATEGY_LABELS[s]}: max {summ['max_mm']:.1e} mm (drawn at ≥ 1e-6)"
+            olab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mrad']:.3g} mrad"
+            if summ["max_mm"] < FLOOR_MM:
+                lab = f"{STRATEGY_LABELS[s]}: max {summ['max_mm']:.1e} mm (drawn at {FLOOR_MM:g})"
+            if summ["max_mrad"] < FLOOR_MRAD:
+                olab = (
+                    f"{STRATEGY_LABELS[s]}: max {summ['max_mrad']:.1e} mrad (drawn at {FLOOR_MRAD:g})"
+                )
             ax[0].plot(
                 t, np.maximum(v.position_mm, FLOOR_MM), color=COLORS[s], lw=1.3, label=lab
             )
-            olab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mrad']:.3g} mrad"
             ax[1].plot(
                 t, np.maximum(v.orientation_mrad, FLOOR_MRAD), color=COLORS[s], lw=1.3, label=olab
             )
@@ -259,7 +278,7 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
         ax[0].set_ylim(FLOOR_MM * 0.5, 200)
         ax[0].set_ylabel("position error |ε| (mm, log)")
         ax[0].set_title(
-            f"{name} trajectory: {len(t)} poses at {result.config.rate_hz:g} Hz, "
+            f"{name} trajectory (cf. the paper's Fig. {FIGURE[name]}): {len(t)} poses at {result.config.rate_hz:g} Hz, "
             f"{tr.trajectory.speed * 1e3:g} mm/s, {tr.trajectory.path_length:.3f} m"
         )
         ax[0].legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
@@ -268,15 +287,16 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
         ax[1].set_ylabel("orientation error (mrad, log)")
         ax[1].set_xlabel("time (s)")
         ax[1].legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
-        ax[1].text(
-            0.01,
-            0.03,
-            f"values below {FLOOR_MRAD:g} are drawn at {FLOOR_MRAD:g}",
-            transform=ax[1].transAxes,
-            fontsize=9,
+        ax[1].set_title(
+            f"orientation error; values below {FLOOR_MRAD:g} mrad (and {FLOOR_MM:g} mm above) "
+            "are drawn at that floor",
+            fontsize=10,
         )
         return _save(fig, path)
 
+
+#: The paper's figure of each trajectory's measured accuracy.
+FIGURE: dict[str, int] = {"line": 12, "arc": 13, "circle": 14}
 
 #: Poses of the cable-profile figure: (label, pose).
 PROFILE_POSES: tuple[tuple[str, tuple[float, ...]], ...] = (
@@ -286,37 +306,34 @@ PROFILE_POSES: tuple[tuple[str, tuple[float, ...]], ...] = (
 )
 
 
-def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float = 20.0) -> Path:
+def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float = 5.0) -> Path:
     """The six catenaries at a few poses, the sag below the chord exaggerated ``exaggeration`` x."""
     robot = result.robot
     cmap = plt.get_cmap("tab10")
     with _style():
-        fig, ax = plt.subplots(1, len(PROFILE_POSES), figsize=(16, 5.2), sharey=True)
+        fig, ax = plt.subplots(
+            1, len(PROFILE_POSES), figsize=(16, 5.6), sharey=True, layout="constrained"
+        )
         for k, (label, pose) in enumerate(PROFILE_POSES):
             a = ax[k]
             ik = robot.ik(np.array(pose), cable="catenary")
             z_a = robot.towers[:, 2] - ik.height
-            seen: list[tuple[float, float]] = []
+            keys = [(round(float(ik.span[j]), 4), round(float(ik.height[j]), 4)) for j in range(6)]
             for i in range(6):
+                if keys[i] in keys[:i]:
+                    continue  # drawn already: the same geometry as an earlier cable
                 prof = catenary_profile(
                     float(ik.H[i]), float(ik.V_A[i]), float(ik.lengths[i]), robot.ea[i], robot.w[i]
                 )
                 x, z = prof[:, 0], prof[:, 1]
-                span, h = float(ik.span[i]), float(ik.height[i])
-                chord = h * x / span
+                chord = float(ik.height[i]) * x / float(ik.span[i])
                 sag = chord - z
-                zp = z_a[i] + chord - exaggeration * sag
-                key = (round(span, 4), round(h, 4))
-                dup = key in seen
-                seen.append(key)
-                if dup:
-                    continue
-                same = [j + 1 for j in range(6) if (round(float(ik.span[j]), 4), round(float(ik.height[j]), 4)) == key]
-                who = "cables " + ", ".join(map(str, same)) if len(same) > 1 else f"cable {i + 1}"
+                same = [j + 1 for j in range(6) if keys[j] == keys[i]]
+                who = f"cables {', '.join(map(str, same))}" if len(same) > 1 else f"cable {i + 1}"
                 a.plot(x, z_a[i] + chord, color=cmap(i), ls="--", lw=0.9)
                 a.plot(
                     x,
-                    zp,
+                    z_a[i] + chord - exaggeration * sag,
                     color=cmap(i),
                     lw=1.8,
                     label=f"{who}: sag {sag.max() * 1e3:.0f} mm, H {ik.H[i]:.0f} N",
@@ -326,9 +343,8 @@ def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float 
             a.legend(loc="upper left", fontsize=8.5)
         ax[0].set_ylabel("height z (m)")
         fig.suptitle(
-            f"Cable profiles by the elastic catenary (solid), sag below the chord (dashed) "
-            f"exaggerated {exaggeration:g}x",
-            y=1.01,
+            f"Cable profiles by the elastic catenary (solid) with the sag below the chord (dashed) "
+            f"exaggerated {exaggeration:g}x; labels give the true largest vertical sag and H"
         )
         return _save(fig, path)
 

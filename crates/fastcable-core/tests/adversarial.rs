@@ -81,7 +81,14 @@ proptest! {
         let kind = if catenary { CableModel::Catenary } else { CableModel::Line };
         match fk(&m, kind, &l, None, &mut Data::new(), &KinematicsOptions::default()) {
             Ok(s) => prop_assert!(s.pose.iter().all(|v| v.is_finite())),
-            Err(_) => {}
+            Err(
+                CableError::InvalidInput { .. }
+                | CableError::SlackCable { .. }
+                | CableError::Singular { .. }
+                | CableError::NotConverged { .. }
+                | CableError::Flipped { .. },
+            ) => {}
+            Err(e) => prop_assert!(false, "undocumented error {e:?}"),
         }
     }
 }
