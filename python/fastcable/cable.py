@@ -112,7 +112,9 @@ def catenary_solve(
     ConvergenceError
         Newton did not converge.
     """
-    shape, (s, h, l, e, ww) = _broadcast(("span", "height", "l0", "ea", "w"), span, height, l0, ea, w)
+    shape, (s, h, ln, e, ww) = _broadcast(
+        ("span", "height", "l0", "ea", "w"), span, height, l0, ea, w
+    )
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance must be finite and > 0, got {tolerance}")
     if max_iterations < 1:
@@ -120,7 +122,7 @@ def catenary_solve(
     hh, va, its, res, status = _core.catenary_forces(
         s,
         h,
-        l,
+        ln,
         e,
         ww,
         tolerance=float(tolerance),
@@ -183,8 +185,8 @@ def catenary_shape(
 
     Raises ``ValueError`` for H < 0, non-finite V_A, or l0, ea, w <= 0.
     """
-    shape, (hh, va, l, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
-    span, height, _ = _core.catenary_shape(hh, va, l, e, ww, raise_errors=raise_errors(on_error))
+    shape, (hh, va, ln, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
+    span, height, _ = _core.catenary_shape(hh, va, ln, e, ww, raise_errors=raise_errors(on_error))
     return _shaped(span, shape), _shaped(height, shape)
 
 
@@ -208,8 +210,8 @@ def catenary_end_tensions(
     w: npt.ArrayLike,
 ) -> EndTensions:
     """Tension and tangent angle at both ends, and the stretched arc length."""
-    shape, (hh, va, l, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
-    ta, tb, aa, ab, sl = _core.catenary_ends(hh, va, l, e, ww)
+    shape, (hh, va, ln, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
+    ta, tb, aa, ab, sl = _core.catenary_ends(hh, va, ln, e, ww)
     return EndTensions(*(_shaped(x, shape) for x in (ta, tb, aa, ab, sl)))
 
 
@@ -224,13 +226,17 @@ def catenary_profile(H: float, V_A: float, l0: float, ea: float, w: float, n: in
 
 def line_tension(chord: npt.ArrayLike, l0: npt.ArrayLike, ea: npt.ArrayLike) -> Float:
     """Tension (N) of a straight massless elastic cable: T = EA (chord - l0) / l0."""
-    c, l, e = (as_float_array(x, n) for x, n in ((chord, "chord"), (l0, "l0"), (ea, "ea")))
-    out: Float = (e * (c - l) / l)[()]
+    c, ln, e = (as_float_array(x, n) for x, n in ((chord, "chord"), (l0, "l0"), (ea, "ea")))
+    out: Float = (e * (c - ln) / ln)[()]
     return out
 
 
-def line_unstrained_length(chord: npt.ArrayLike, tension: npt.ArrayLike, ea: npt.ArrayLike) -> Float:
+def line_unstrained_length(
+    chord: npt.ArrayLike, tension: npt.ArrayLike, ea: npt.ArrayLike
+) -> Float:
     """Unstrained length (m) carrying ``tension`` over ``chord``: l0 = chord / (1 + T / EA)."""
-    c, t, e = (as_float_array(x, n) for x, n in ((chord, "chord"), (tension, "tension"), (ea, "ea")))
+    c, t, e = (
+        as_float_array(x, n) for x, n in ((chord, "chord"), (tension, "tension"), (ea, "ea"))
+    )
     out: Float = (c / (1.0 + t / e))[()]
     return out

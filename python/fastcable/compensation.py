@@ -451,6 +451,7 @@ def fit_ga(
             ),
             "bounds_mm": [-bound_mm, bound_mm],
             "constraint": f"penalty: rms + {penalty:g} * max(0, max - eps0)",
+            "penalty": penalty,
             "eps0_mm": eps0_mm,
             "popsize": popsize,
             "population": int(popsize * 7),

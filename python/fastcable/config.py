@@ -109,8 +109,14 @@ class ResolvedConfig:
             self.towers = self._array("geometry", "towers", (6, 3))
             self.platform_points = self._array("geometry", "platform_points", (-1, 3))
             att = self._array("geometry", "attachment", (6,))
-            if np.any(att != np.round(att)) or np.any(att < 0) or np.any(att >= len(self.platform_points)):
-                self._fail("geometry.attachment", att.tolist(), "must be indices of platform_points")
+            if (
+                np.any(att != np.round(att))
+                or np.any(att < 0)
+                or np.any(att >= len(self.platform_points))
+            ):
+                self._fail(
+                    "geometry.attachment", att.tolist(), "must be indices of platform_points"
+                )
             self.attachment = att.astype(np.int64)
 
     def _fail(self, field: str, value: object, why: str) -> None:

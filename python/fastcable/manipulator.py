@@ -291,7 +291,9 @@ class Manipulator:
         k = self._core.stiffness(q, lengths_2d, check_cable(cable)).reshape(-1, 6, 6)
         return _out(k, single)
 
-    def wrench(self, poses: npt.ArrayLike, lengths: npt.ArrayLike, cable: str = "catenary") -> Float:
+    def wrench(
+        self, poses: npt.ArrayLike, lengths: npt.ArrayLike, cable: str = "catenary"
+    ) -> Float:
         """Net wrench (N, N m about O') of cables of ``lengths`` plus weight at ``poses``: (6,) or (n, 6).
 
         Zero at an equilibrium.

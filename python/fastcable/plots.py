@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from fastcable.cable import catenary_profile  # noqa: E402
 from fastcable.compensation import PAPER_RMS_MM  # noqa: E402
@@ -106,7 +107,7 @@ def plot_line_model_error(result: StudyResult, path: Path) -> Path:
     me = result.map_line.position_mm
     mdz = _height_above_crown(result, mq)
     top = mdz > 0.5 * result.workspace.thickness
-    levels = np.linspace(float(np.nanmin(me)), float(np.nanmax(me)), 15)
+    levels = MaxNLocator(14).tick_values(float(np.nanmin(me)), float(np.nanmax(me)))
     with _style():
         fig, ax = plt.subplots(2, 2, figsize=(13, 10.5), layout="constrained")
         for a, sel, where in (
@@ -134,9 +135,10 @@ def plot_line_model_error(result: StudyResult, path: Path) -> Path:
         s = e.summary()
         ez = e.errors[:, 2] * 1e3
         fig.suptitle(
-            f"Line model alone, FK through the exact catenary (held-out): RMS {s['rms_mm']:.2f} mm,"
-            f" max {s['max_mm']:.2f} mm (the platform sits {np.mean(ez):.1f} mm high on average);"
-            f" RMS {s['rms_mrad']:.2f} mrad"
+            "Modeling error of the line model (eq. 28): IK by the line, FK by the exact catenary\n"
+            f"held-out RMS {s['rms_mm']:.2f} mm, max {s['max_mm']:.2f} mm "
+            f"(the platform sits {np.mean(ez):.1f} mm too high on average); "
+            f"orientation RMS {s['rms_mrad']:.2f} mrad"
         )
         return _save(fig, path)
 
@@ -249,7 +251,7 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
     tr = result.trajectories[name]
     t = tr.trajectory.times
     with _style():
-        fig, ax = plt.subplots(2, 1, figsize=(12, 8.5), sharex=True, layout="constrained")
+        fig, ax = plt.subplots(2, 1, figsize=(15, 8.5), sharex=True, layout="constrained")
         for s in STRATEGIES:
             v = tr.errors[s]
             summ = v.summary()
@@ -287,11 +289,6 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
         ax[1].set_ylabel("orientation error (mrad, log)")
         ax[1].set_xlabel("time (s)")
         ax[1].legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
-        ax[1].set_title(
-            f"orientation error; values below {FLOOR_MRAD:g} mrad (and {FLOOR_MM:g} mm above) "
-            "are drawn at that floor",
-            fontsize=10,
-        )
         return _save(fig, path)
 
 

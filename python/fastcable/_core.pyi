@@ -1,0 +1,98 @@
+# Hand-written stubs of the Rust extension module (crates/fastcable-py).
+# Every array argument is a C-contiguous float64 array; the Python layer
+# (fastcable.cable, fastcable.manipulator) normalises and broadcasts inputs.
+
+from typing import final
+
+import numpy as np
+import numpy.typing as npt
+
+_F = npt.NDArray[np.float64]
+_U = npt.NDArray[np.uint32]
+_S = npt.NDArray[np.int8]
+
+__version__: str
+__all__ = [
+    "ConvergenceError",
+    "Model",
+    "SingularConfigurationError",
+    "SlackCableError",
+    "__version__",
+    "catenary_ends",
+    "catenary_forces",
+    "catenary_profile",
+    "catenary_shape",
+]
+
+class ConvergenceError(RuntimeError): ...
+class SlackCableError(ValueError): ...
+class SingularConfigurationError(ValueError): ...
+
+def catenary_forces(
+    span: _F,
+    height: _F,
+    l0: _F,
+    ea: _F,
+    w: _F,
+    *,
+    tolerance: float,
+    max_iterations: int,
+    raise_errors: bool,
+) -> tuple[_F, _F, _U, _F, _S]: ...
+def catenary_shape(
+    horizontal: _F,
+    vertical_a: _F,
+    l0: _F,
+    ea: _F,
+    w: _F,
+    *,
+    raise_errors: bool,
+) -> tuple[_F, _F, _S]: ...
+def catenary_ends(
+    horizontal: _F, vertical_a: _F, l0: _F, ea: _F, w: _F
+) -> tuple[_F, _F, _F, _F, _F]: ...
+def catenary_profile(
+    horizontal: float, vertical_a: float, l0: float, ea: float, w: float, n: int
+) -> _F: ...
+
+@final
+class Model:
+    def __new__(
+        cls,
+        towers: _F,
+        platform_points: _F,
+        attachment: list[int],
+        ea: list[float],
+        w: list[float],
+        mass: float,
+        gravity: float,
+        home: list[float],
+        ground: float,
+    ) -> Model: ...
+    @staticmethod
+    def fast() -> Model: ...
+    def ik(
+        self,
+        poses: _F,
+        cable: str,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        raise_errors: bool,
+    ) -> tuple[_F, _F, _F, _F, _F, _F, _U, _F, _S]: ...
+    def fk(
+        self,
+        lengths: _F,
+        cable: str,
+        guesses: _F,
+        *,
+        sequence: bool,
+        tolerance: float,
+        max_iterations: int,
+        raise_errors: bool,
+    ) -> tuple[_F, _F, _F, _U, _F, _S]: ...
+    def stiffness(self, poses: _F, lengths: _F, cable: str, *, wrench: bool = False) -> _F: ...
+    @property
+    def towers(self) -> _F: ...
+    @property
+    def platform_points(self) -> _F: ...

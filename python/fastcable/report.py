@@ -1,0 +1,559 @@
+"""Turn a :class:`~fastcable.study.StudyResult` into ``report.md``, ``results.json`` and PNGs.
+
+``results.json`` holds at least these keys (the contract of ``fastcable
+reproduce``; more are added beside them):
+
+* ``line_model_error``: {rms_mm, max_mm, n};
+* ``compensation``: {paper, ga, least_squares}, each {coefficients {a1..d},
+  rms_mm, max_mm}, on the held-out set;
+* ``trajectories``: {line, arc, circle}, each {points, and per strategy
+  line, paper, ga, least_squares, catenary: {rms_mm, max_mm, rms_mrad}};
+* ``seconds``: the run's wall time.
+
+Every number is finite or ``null``: the file is strict JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import time
+from dataclasses import asdict, dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fastcable._core import __version__
+from fastcable.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
+from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.trajectories import PAPER_MEASURED_RMS_MM
+
+__all__ = ["ReportFiles", "check_targets", "results_dict", "write_report"]
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    """Paths of what :func:`write_report` wrote.
+
+    Attributes
+    ----------
+    report : Path
+        ``report.md``.
+    results : Path
+        ``results.json``.
+    figures : dict of str to Path
+        The PNGs by key.
+    """
+
+    report: Path
+    results: Path
+    figures: dict[str, Path]
+
+
+def _clean(x: Any) -> Any:
+    """JSON-ready copy: numpy scalars and arrays to Python, NaN and inf to None."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, np.generic):
+        return _clean(x.item())
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+def check_targets(result: StudyResult) -> list[dict[str, Any]]:
+    """The issue's targets, each with the measured value and whether it is met."""
+    val = result.validation
+    ga, ls = val["ga"].summary(), val["least_squares"].summary()
+    ga_fit = result.fits["ga"]
+    out: list[dict[str, Any]] = [
+        {
+            "target": "ga: held-out RMS <= 0.79 mm (the paper's 0.788 mm)",
+            "measured": f"{ga['rms_mm']:.4f} mm",
+            "met": ga["rms_mm"] <= 0.79,
+        },
+        {
+            "target": "ga: eq. 30 met (every error <= 1 mm) on its fit set",
+            "measured": f"max {ga_fit.max_mm:.4f} mm",
+            "met": ga_fit.feasible,
+        },
+        {
+            "target": "ga: eq. 30 met on the held-out set",
+            "measured": f"max {ga['max_mm']:.4f} mm",
+            "met": ga["max_mm"] <= ga_fit.settings.get("eps0_mm", 1.0),
+        },
+        {
+            "target": "least_squares: held-out RMS <= 0.1 mm",
+            "measured": f"{ls['rms_mm']:.4f} mm",
+            "met": ls["rms_mm"] <= 0.1,
+        },
+        {
+            "target": "least_squares: held-out max <= 0.25 mm",
+            "measured": f"{ls['max_mm']:.4f} mm",
+            "met": ls["max_mm"] <= 0.25,
+        },
+        {
+            "target": "least_squares beats ga on the held-out RMS",
+            "measured": f"{ls['rms_mm']:.5f} vs {ga['rms_mm']:.5f} mm",
+            "met": ls["rms_mm"] <= ga["rms_mm"],
+        },
+    ]
+    for name, tr in result.trajectories.items():
+        s_ls = tr.errors["least_squares"].summary()
+        s_ga = tr.errors["ga"].summary()
+        s_cat = tr.errors["catenary"].summary()
+        paper = PAPER_MEASURED_RMS_MM[name]
+        out += [
+            {
+                "target": f"{name}: least_squares RMS <= 0.2 mm",
+                "measured": f"{s_ls['rms_mm']:.4f} mm",
+                "met": s_ls["rms_mm"] <= 0.2,
+            },
+            {
+                "target": f"{name}: ga RMS below the paper's measured {paper} mm",
+                "measured": f"{s_ga['rms_mm']:.4f} mm",
+                "met": s_ga["rms_mm"] < paper,
+            },
+            {
+                "target": f"{name}: exact catenary IK error < 1e-6 mm",
+                "measured": f"max {s_cat['max_mm']:.2e} mm",
+                "met": s_cat["max_mm"] < 1e-6,
+            },
+        ]
+    if not result.quick:
+        out.append(
+            {
+                "target": "full run <= 120 s",
+                "measured": f"{result.seconds:.1f} s",
+                "met": result.seconds <= 120.0,
+            }
+        )
+    return out
+
+
+def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
+    """The content of ``results.json`` (JSON-ready, NaN-free)."""
+    line = result.validation["line"]
+    comp: dict[str, Any] = {}
+    for name in ("paper", "ga", "least_squares"):
+        s = result.validation[name].summary()
+        entry: dict[str, Any] = {
+            "coefficients": result.polynomials[name].as_dict(),
+            **s,
+            "n": len(result.validation_poses),
+        }
+        if name in result.fits:
+            f = result.fits[name]
+            entry["fit_set"] = {
+                "rms_mm": f.rms_mm,
+                "max_mm": f.max_mm,
+                "constraint_met": f.feasible,
+                "n": len(result.fit_poses),
+                "iterations": f.iterations,
+                "fk_evaluations": f.nfev,
+                "seconds": f.seconds,
+                "settings": dict(f.settings),
+            }
+        comp[name] = entry
+    comp["paper"]["paper_reported_rms_mm"] = PAPER_RMS_MM
+    comp["catenary"] = {**result.validation["catenary"].summary(), "n": len(result.validation_poses)}
+    trajs: dict[str, Any] = {}
+    for name, tr in result.trajectories.items():
+        t = tr.trajectory
+        trajs[name] = {
+            "points": len(t),
+            "duration_s": t.duration,
+            "rate_hz": result.config.rate_hz,
+            "speed_mm_per_s": t.speed * 1e3,
+            "path_length_m": t.path_length,
+            "paper_measured_rms_mm": PAPER_MEASURED_RMS_MM[name],
+            **{s: {**tr.errors[s].summary(), "failed": tr.errors[s].n_failed} for s in STRATEGIES},
+        }
+    ws = result.workspace
+    out = {
+        "fastcable_version": __version__,
+        "command": command,
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "seed": result.seed,
+        "quick": result.quick,
+        "config": asdict(result.config),
+        "workspace": {**asdict(ws), "description": ws.describe()},
+        "line_model_error": {
+            **line.summary(),
+            "n": len(result.validation_poses),
+            "mean_error_mm": (np.nanmean(line.errors[:, :3], axis=0) * 1e3).tolist(),
+        },
+        "compensation": comp,
+        "paper_coefficients_diagnostics": result.paper_diagnostics,
+        "trajectories": trajs,
+        "speed_us_per_pose": result.speed,
+        "targets": check_targets(result),
+        "timings_s": result.timings,
+        "seconds": result.seconds,
+    }
+    cleaned: dict[str, Any] = _clean(out)
+    return cleaned
+
+
+# ---------------------------------------------------------------------------
+# report.md
+# ---------------------------------------------------------------------------
+def _f(x: float, digits: int = 3) -> str:
+    if x is None or not math.isfinite(x):
+        return "—"
+    if x != 0 and (abs(x) < 10 ** (-digits) or abs(x) >= 1e6):
+        return f"{x:.2e}"
+    return f"{x:.{digits}f}"
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], command: str) -> str:
+    cfg = result.config
+    val = result.validation
+    comp = res["compensation"]
+    ga_fit, ls_fit = result.fits["ga"], result.fits["least_squares"]
+    line_s = val["line"].summary()
+    diag = result.paper_diagnostics
+    md: list[str] = []
+    add = md.append
+
+    add("# The paper's study, redone: line model, compensation polynomial, exact catenary\n")
+    add(
+        "*A Modeling Method of the Cable Driven Parallel Manipulator for FAST*, section 3, "
+        "on the FAST 40 m similarity model (Table 1), by `fastcable` "
+        f"{__version__}. Run: `{command or 'fastcable reproduce'}`"
+        f"{' (--quick: a small version, not the study)' if result.quick else ''}, "
+        f"seed {result.seed}, {res['created']}, {result.seconds:.1f} s on "
+        f"{os.cpu_count()} cores ({platform.machine()}).\n"
+    )
+
+    add("## Headline\n")
+    rows = [
+        [
+            "line model alone (eq. 28)",
+            f"{_f(line_s['rms_mm'])} / {_f(line_s['max_mm'])}",
+            "not given",
+        ],
+        [
+            "paper's coefficients (eq. 35), as printed",
+            f"{_f(comp['paper']['rms_mm'])} / {_f(comp['paper']['max_mm'])}",
+            f"{PAPER_RMS_MM} (its own fit)",
+        ],
+        [
+            "GA fit (differential evolution, the paper's method)",
+            f"{_f(comp['ga']['rms_mm'])} / {_f(comp['ga']['max_mm'])}",
+            f"{PAPER_RMS_MM}",
+        ],
+        [
+            "least-squares fit (Gauss-Newton), same 7 coefficients",
+            f"{_f(comp['least_squares']['rms_mm'])} / {_f(comp['least_squares']['max_mm'])}",
+            "—",
+        ],
+        [
+            "exact catenary IK",
+            f"{_f(comp['catenary']['rms_mm'], 2)} / {_f(comp['catenary']['max_mm'], 2)}",
+            "—",
+        ],
+    ]
+    add(
+        _table(
+            [
+                f"strategy (held-out workspace, {len(result.validation_poses)} poses)",
+                "ours: RMS / max position error (mm)",
+                "paper (mm)",
+            ],
+            rows,
+        )
+    )
+    add("")
+    trows = []
+    for name, tr in result.trajectories.items():
+        cells = [name, f"{PAPER_MEASURED_RMS_MM[name]}"]
+        for s in STRATEGIES:
+            cells.append(_f(tr.errors[s].summary()["rms_mm"]))
+        trows.append(cells)
+    add(
+        _table(
+            [
+                "trajectory RMS (mm)",
+                "paper, measured on the real model",
+                *(STRATEGY_LABELS[s] for s in STRATEGIES),
+            ],
+            trows,
+        )
+    )
+    add(
+        "\nThe paper's trajectory figures are total-station measurements on the real model, "
+        "with every real-world error in them; ours are the modeling error alone, the pose the "
+        "exact catenary statics reach under the commanded lengths. They are beside each other, "
+        "not the same quantity.\n"
+    )
+    add(f"![Trajectory error along the circle]({figs['trajectory_circle'].name})\n")
+
+    add("## What was run\n")
+    add(
+        f"* Model: {result.robot!r}; towers B_i and platform points a_j of eqs. 18-19, "
+        "poses `[x, y, z, alpha, beta, gamma]` with `R = Rz(gamma) Ry(beta) Rx(alpha)`.\n"
+        f"* Workspace: {result.workspace.describe()}.\n"
+        f"* Samples (uniform in area and height, seeded): fit set {cfg.n_fit} poses, "
+        f"held-out validation set {cfg.n_validation} poses (independent draws), and a polar "
+        f"grid of {len(result.map_poses)} poses on the crown surface and on the top for the maps.\n"
+        "* Error of a strategy: command its unstrained lengths, find where the platform hangs "
+        "by the exact elastic-catenary FK (started at the target), and subtract the target: "
+        "position error |ε| in mm, orientation error the angle of the rotation between the "
+        "reached and target orientations, in mrad.\n"
+        f"* Trajectories sampled at {cfg.rate_hz:g} Hz, FK run along each path (each pose "
+        "starts from the previous one).\n"
+    )
+
+    add("## 1. The line model's error over the workspace\n")
+    me = res["line_model_error"]["mean_error_mm"]
+    add(
+        f"With the line model's lengths the platform hangs {_f(me[2], 1)} mm too high on average "
+        f"(mean error [{_f(me[0])}, {_f(me[1])}, {_f(me[2])}] mm): the sagging cables need "
+        f"{_f(diag['needed_mean_mm'], 1)} ± {_f(diag['needed_std_mm'], 1)} mm more unstrained "
+        "length than the straight ones. The error grows towards the crown surface and the rim.\n"
+    )
+    add(
+        _table(
+            ["", "RMS (mm)", "max (mm)", "RMS (mrad)", "max (mrad)", "n"],
+            [
+                [
+                    "line model, held-out",
+                    _f(line_s["rms_mm"]),
+                    _f(line_s["max_mm"]),
+                    _f(line_s["rms_mrad"]),
+                    _f(line_s["max_mrad"]),
+                    str(len(result.validation_poses)),
+                ]
+            ],
+        )
+    )
+    add(f"\n![Line-model error]({figs['line_model_error'].name})\n")
+
+    add("## 2. The compensation polynomial (eq. 34)\n")
+    hdr = ["held-out", "RMS (mm)", "max (mm)", "RMS (mrad)", "max (mrad)", "paper (mm)"]
+    crow = []
+    for name in ("paper", "ga", "least_squares"):
+        c = comp[name]
+        crow.append(
+            [
+                STRATEGY_LABELS[name],
+                _f(c["rms_mm"], 4),
+                _f(c["max_mm"], 4),
+                _f(c["rms_mrad"]),
+                _f(c["max_mrad"]),
+                f"{PAPER_RMS_MM}" if name != "least_squares" else "—",
+            ]
+        )
+    add(_table(hdr, crow))
+    add("")
+    add(
+        _table(
+            ["fit", "fit-set RMS (mm)", "fit-set max (mm)", "eq. 30 met", "iterations",
+             "FK poses evaluated", "seconds"],
+            [
+                [
+                    STRATEGY_LABELS[f.method],
+                    _f(f.rms_mm, 4),
+                    _f(f.max_mm, 4),
+                    "yes" if f.feasible else "**no**",
+                    str(f.iterations),
+                    f"{f.nfev:,}",
+                    _f(f.seconds, 2),
+                ]
+                for f in (ga_fit, ls_fit)
+            ],
+        )
+    )
+    add("\nCoefficients (the paper's scaling of eq. 34: dl0 in metres, L and h in m, H in N):\n")
+    add(
+        _table(
+            ["", *COEFFICIENT_NAMES],
+            [
+                [STRATEGY_LABELS[n], *(f"{v:.6g}" for v in result.polynomials[n].as_array())]
+                for n in ("paper", "ga", "least_squares")
+            ],
+        )
+    )
+    gs = ga_fit.settings
+    add(
+        "\n**The GA fit.** `scipy.optimize.differential_evolution` on eq. 29 (RMS position "
+        "error through the exact catenary FK) with eq. 30 as a penalty: objective = RMS + "
+        f"{gs.get('penalty')} × max(0, max error − ε0), "
+        f"ε0 = {gs.get('eps0_mm')} mm (mm). Scaling: it searches the fit set's eq. 34 terms "
+        "whitened (SVD of the 7 per-coefficient length columns over all fit-set cables), so "
+        "each search coordinate moves the cable lengths by 1 mm RMS along an orthogonal "
+        "direction; this uses only the line model's L, h and H, no FK and no error. Bounds: "
+        f"±{gs.get('bounds_mm', [0, 0])[1]:g} mm in every coordinate (more than the line "
+        "model's own error). Population "
+        f"{gs.get('population')} ({gs.get('popsize')} per coordinate), seeded Latin hypercube, "
+        f"strategy best1bin, mutation {gs.get('mutation')}, recombination "
+        f"{gs.get('recombination')}, at most {gs.get('maxiter')} generations, tol "
+        f"{gs.get('tol')}, no polishing, not seeded with the least-squares answer; each "
+        f"generation's whole population is one batched FK call of "
+        f"{gs.get('population', 0) * gs.get('n_samples', 0):,} poses. "
+        f"Stopped after {ga_fit.iterations} generations: {gs.get('message')}\n"
+    )
+    add(
+        "**The least-squares fit.** Gauss-Newton on the 3n position residuals of the same fit "
+        "set, from all coefficients zero (the line model), with a central-difference Jacobian "
+        "through the catenary FK in the same whitened coordinates (the base point and the 14 "
+        "perturbed coefficient sets in one FK call). The correction is linear in the "
+        "coefficients and the pose error nearly linear in the correction, so it converges in "
+        f"{ls_fit.iterations} steps.\n"
+    )
+    ga_v, ls_v = comp["ga"], comp["least_squares"]
+    add(
+        "Both fits minimise the position error only, as eq. 29 does; they leave the "
+        f"orientation error at {_f(ga_v['rms_mrad'], 2)} / {_f(ls_v['rms_mrad'], 2)} mrad RMS "
+        f"against the line model's {_f(line_s['rms_mrad'], 2)} mrad: the seven-coefficient "
+        "polynomial trades orientation for position. The exact catenary IK has neither error.\n"
+    )
+    add(f"![Compensation]({figs['compensation'].name})\n")
+    add(f"![Convergence of the fits]({figs['convergence'].name})\n")
+
+    add("### The paper's printed coefficients under our conventions\n")
+    add(
+        f"Evaluated exactly as printed (eq. 35), the polynomial adds "
+        f"{_f(diag['dl0_mean_mm'], 2)} ± {_f(diag['dl0_std_mm'], 2)} mm per cable where "
+        f"{_f(diag['needed_mean_mm'], 2)} ± {_f(diag['needed_std_mm'], 2)} mm is needed: it "
+        f"follows the needed correction's shape (correlation "
+        f"{_f(diag['correlation_with_needed'], 3)}) but is about "
+        f"{_f(diag['scale_that_best_fits_needed'], 1)} times too small, so it removes only part "
+        f"of the line model's error (held-out RMS {_f(comp['paper']['rms_mm'], 2)} mm against "
+        f"{_f(line_s['rms_mm'], 2)} mm). The paper does not say enough to tell why (its model "
+        "may differ from Table 1 and conventions.md in something unstated); none of the simple "
+        "readings below repairs it, so the headline is the printed one.\n"
+    )
+    add(
+        _table(
+            ["reading of eq. 35", "held-out RMS (mm)", "max (mm)"],
+            [
+                [k, _f(v["rms_mm"], 2), _f(v["max_mm"], 2)]
+                for k, v in diag["readings"].items()
+            ],
+        )
+    )
+    add("")
+
+    add("## 3. Trajectories (the paper's Figs. 12-14)\n")
+    for name, tr in result.trajectories.items():
+        t = tr.trajectory
+        add(
+            f"### {name}: {len(t)} poses, {t.duration:.1f} s at {t.speed * 1e3:g} mm/s, "
+            f"{t.path_length:.3f} m; the paper measured RMS {PAPER_MEASURED_RMS_MM[name]} mm\n"
+        )
+        add(
+            _table(
+                ["strategy", "RMS (mm)", "max (mm)", "RMS (mrad)", "max (mrad)"],
+                [
+                    [
+                        STRATEGY_LABELS[s],
+                        _f(tr.errors[s].summary()["rms_mm"], 4),
+                        _f(tr.errors[s].summary()["max_mm"], 4),
+                        _f(tr.errors[s].summary()["rms_mrad"]),
+                        _f(tr.errors[s].summary()["max_mrad"]),
+                    ]
+                    for s in STRATEGIES
+                ],
+            )
+        )
+        add(f"\n![{name} trajectory]({figs[f'trajectory_{name}'].name})\n")
+
+    add("## 4. The cables\n")
+    add(
+        "Each cable hangs a few hundred millimetres below its chord; that sag, not the "
+        "stretch, is what the line model misses.\n"
+    )
+    add(f"![Cable profiles]({figs['cable_profiles'].name})\n")
+
+    sp = result.speed
+    add("## 5. The exact model in real time\n")
+    add(
+        f"Measured here on the circle's {int(sp['n_batch']):,} poses: exact catenary IK "
+        f"{_f(sp['ik_catenary_batch_us'], 2)} µs per pose in a batch, "
+        f"{_f(sp['ik_catenary_single_us'], 1)} µs for a single-pose call from Python "
+        f"(line model: {_f(sp['ik_line_batch_us'], 2)} and {_f(sp['ik_line_single_us'], 1)} µs); "
+        f"catenary FK {_f(sp['fk_catenary_batch_us'], 2)} µs per pose. A 10 Hz controller has "
+        "100 000 µs per step: the exact model costs well under 0.1 % of it, and makes the "
+        "compensation polynomial unnecessary.\n"
+    )
+
+    add("## Targets\n")
+    add(
+        _table(
+            ["target", "measured", "met"],
+            [[t["target"], t["measured"], "yes" if t["met"] else "**no**"] for t in res["targets"]],
+        )
+    )
+    add("\n## Run time\n")
+    add(
+        _table(
+            ["step", "seconds"],
+            [[k, _f(v, 2)] for k, v in result.timings.items()]
+            + [["total (with figures and files)", _f(result.seconds, 1)]],
+        )
+    )
+    add("")
+    return "\n".join(md)
+
+
+def write_report(
+    result: StudyResult,
+    out: str | Path,
+    *,
+    command: str = "",
+    started: float | None = None,
+) -> ReportFiles:
+    """Write the PNGs, ``results.json`` and ``report.md`` of ``result`` into ``out``.
+
+    Parameters
+    ----------
+    result : StudyResult
+    out : path
+        Directory (created if missing).
+    command : str
+        The command line, for the record.
+    started : float, optional
+        ``time.perf_counter()`` at the start of the run: the recorded
+        ``seconds`` then include the figures and files. Default: the study's
+        own time plus that of this function.
+
+    Returns
+    -------
+    ReportFiles
+    """
+    t0 = time.perf_counter()
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    from fastcable.plots import save_all  # matplotlib is imported only when drawing
+
+    figs = save_all(result, out_dir)
+    result.timings["figures"] = time.perf_counter() - t0
+    result.seconds = (
+        time.perf_counter() - started
+        if started is not None
+        else result.seconds + (time.perf_counter() - t0)
+    )
+    res = results_dict(result, command=command)
+    results_path = out_dir / "results.json"
+    results_path.write_text(json.dumps(res, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    report_path = out_dir / "report.md"
+    report_path.write_text(_markdown(result, res, figs, command), encoding="utf-8")
+    return ReportFiles(report=report_path, results=results_path, figures=figs)
