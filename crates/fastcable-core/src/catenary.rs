@@ -114,20 +114,14 @@ pub(crate) fn norm2(a: f64, b: f64) -> f64 {
     }
 }
 
-/// ln(1 + t) / t for t >= 0, exact at t = 0.
-fn ln1p_over(t: f64) -> f64 {
-    if t < 1e-8 {
-        1.0 - t * (0.5 - t / 3.0)
-    } else {
-        t.ln_1p() / t
-    }
-}
-
 /// ln(1 + w c) / w with c = num / den, also where c overflows.
 fn log_ratio_over_w(num: f64, den: f64, w: f64) -> f64 {
     let c = num / den;
-    if c.is_finite() {
-        c * ln1p_over(w * c)
+    let t = w * c;
+    if t < 1e-8 {
+        c * (1.0 - t * (0.5 - t / 3.0))
+    } else if t.is_finite() {
+        t.ln_1p() / w
     } else {
         (w.ln() + num.ln() - den.ln()) / w
     }
@@ -146,13 +140,15 @@ fn asinh_ratio(v: f64, hf: f64) -> f64 {
 /// (1/w) [asinh(V_B/H) - asinh(V_A/H)] = X_c / H, the horizontal compliance
 /// of the inextensible part. Finite at H = 0 unless V changes sign along the
 /// cable (a folded vertical cable, infinitely soft sideways).
-fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, l0: f64, w: f64) -> f64 {
+/// `ratio` is (V_A + V_B) / (T_A + T_B).
+#[allow(clippy::too_many_arguments)]
+fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, ratio: f64, l0: f64, w: f64) -> f64 {
     if va >= 0.0 {
         // asinh(a) - asinh(b) = ln((V_B + T_B) / (V_A + T_A)) = ln1p(w c)
-        log_ratio_over_w(l0 * (1.0 + (va + vb) / (ta + tb)), va + ta, w)
+        log_ratio_over_w(l0 * (1.0 + ratio), va + ta, w)
     } else if vb <= 0.0 {
         // Mirror image: the cable runs downhill from A all the way.
-        log_ratio_over_w(l0 * (1.0 - (va + vb) / (ta + tb)), tb - vb, w)
+        log_ratio_over_w(l0 * (1.0 - ratio), tb - vb, w)
     } else if hf > 0.0 {
         (asinh_ratio(vb, hf) + asinh_ratio(-va, hf)) / w
     } else {
@@ -175,27 +171,32 @@ pub fn evaluate(forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
     let tsum = ta + tb;
     let vsum = va + vb;
 
-    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, l0, w);
+    // Divisions dominate the cost of this kernel: share them.
+    let ratio = vsum / tsum;
+    let inv_ea = 1.0 / ea;
+    let inv_tatb = 1.0 / (ta * tb);
+    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, ratio, l0, w);
     let xc = if hf > 0.0 { hf * ax } else { 0.0 };
-    let span = hf * l0 / ea + xc;
+    let lin = l0 * inv_ea;
+    let span = hf * lin + xc;
     // (T_B - T_A) / w = l0 (V_A + V_B) / (T_A + T_B)
-    let height = 0.5 * l0 * vsum / ea + l0 * vsum / tsum;
+    let height = 0.5 * vsum * lin + l0 * ratio;
 
     // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
     let g = if va * vb > 0.0 {
-        hf * hf * l0 * vsum / ((vb * ta + va * tb) * ta * tb)
+        hf * hf * l0 * vsum * inv_tatb / (vb * ta + va * tb)
     } else {
         (vb / tb - va / ta) / w
     };
-    let k = -hf * l0 * vsum / (tsum * ta * tb);
-    let lin = l0 / ea;
+    let k = -hf * l0 * ratio * inv_tatb;
     let c00 = lin + ax - g;
     let c11 = lin + g;
+    let inv_tb = if ta > 0.0 { ta * inv_tatb } else { 1.0 / tb };
     Evaluation {
         span,
         height,
         compliance: [[c00, k], [k, c11]],
-        d_length: [hf / ea + hf / tb, vb / ea + vb / tb],
+        d_length: [hf * (inv_ea + inv_tb), vb * (inv_ea + inv_tb)],
     }
 }
 
@@ -265,10 +266,9 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
     }
 }
 
-/// Starting points for Newton: the elastic parabola (taut and slightly
-/// sagging cables, the FAST case) and Peyrot's inextensible-catenary
-/// estimate (strongly sagging cables).
-fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<EndForces>; 2] {
+/// Newton's first starting point: the elastic parabola, for taut and
+/// slightly sagging cables (the FAST case).
+fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndForces> {
     let chord = norm2(span, height);
     let Cable { ea, w } = cable;
     // Elastic parabola: the stretched length l0 (1 + T/EA) equals the chord
@@ -280,17 +280,38 @@ fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<End
         let t_stretch = ea * (chord / l0 - 1.0);
         let t_sag = if l0 > chord { (k / (l0 - chord)).sqrt() } else { 0.0 };
         let mut t = t_stretch.max(t_sag).max(f64::MIN_POSITIVE.sqrt());
-        for _ in 0..8 {
+        for _ in 0..12 {
             let f = l0 * (1.0 + t / ea) - chord - k / (t * t);
             let df = l0 / ea + 2.0 * k / (t * t * t);
             let next = t - f / df;
+            let done = (next - t).abs() <= 1e-6 * t;
             t = if next > 0.5 * t { next } else { 0.5 * t };
+            if done {
+                break;
+            }
         }
-        (t.is_finite() && t > 0.0).then(|| EndForces {
-            horizontal: t * span / chord,
-            vertical_a: t * height / chord - 0.5 * w * l0,
+        let hf = t * span / chord;
+        // The mid-length vertical force V_m closes the height equation
+        // h = l0 V_m (2 / (T_A + T_B) + 1 / EA) for this H: two fixed-point
+        // passes from the chord's direction.
+        let half = 0.5 * w * l0;
+        let mut vm = t * height / chord;
+        for _ in 0..2 {
+            let tsum = norm2(hf, vm - half) + norm2(hf, vm + half);
+            vm = height / (l0 * (2.0 / tsum + 1.0 / ea));
+        }
+        (t.is_finite() && t > 0.0 && vm.is_finite()).then(|| EndForces {
+            horizontal: hf,
+            vertical_a: vm - half,
         })
     };
+    parabola
+}
+
+/// Peyrot's estimate from the inextensible catenary, for strongly sagging cables.
+fn peyrot_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndForces> {
+    let chord = norm2(span, height);
+    let w = cable.w;
     let lambda = if l0 <= chord {
         0.2
     } else {
@@ -298,11 +319,10 @@ fn initial_guesses(span: f64, height: f64, l0: f64, cable: Cable) -> [Option<End
         (3.0 * q).sqrt().clamp(0.2, 1e6)
     };
     let hf = 0.5 * w * span / lambda;
-    let peyrot = (hf > 0.0 && hf.is_finite()).then(|| EndForces {
+    (hf > 0.0 && hf.is_finite()).then(|| EndForces {
         horizontal: hf,
         vertical_a: 0.5 * w * (height / lambda.tanh() - l0),
-    });
-    [parabola, peyrot]
+    })
 }
 
 fn residual_of(e: &Evaluation, span: f64, height: f64) -> ([f64; 2], f64) {
@@ -387,8 +407,11 @@ fn newton(
 
     let mut best: Option<(EndForces, Evaluation, [f64; 2], f64)> = None;
     let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
-    let [parabola, peyrot] = initial_guesses(span, height, l0, cable);
-    for guess in [warm, parabola, peyrot].into_iter().flatten() {
+    // Tried in turn, each only if the one before is not already close.
+    let guesses: [&dyn Fn() -> Option<EndForces>; 3] = [&|| warm, &|| parabola_guess(span, height, l0, cable), &|| {
+        peyrot_guess(span, height, l0, cable)
+    }];
+    for guess in guesses.iter().filter_map(|g| g()) {
         let e = evaluate(guess, l0, cable);
         let (r, rn) = residual_of(&e, span, height);
         if rn.is_finite() && best.as_ref().is_none_or(|b| rn < b.3) {
@@ -648,7 +671,7 @@ fn tension_integral(forces: EndForces, l0: f64, cable: Cable) -> f64 {
     } else {
         (vb * tb - va * ta) / w
     };
-    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, l0, w);
+    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, (va + vb) / (ta + tb), l0, w);
     let h2ax = if hf > 0.0 { hf * hf * ax } else { 0.0 };
     0.5 * (vt + h2ax)
 }
