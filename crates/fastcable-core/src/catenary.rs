@@ -275,7 +275,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndFo
     // plus the sag's excess length w^2 L^2 chord / (24 T^2), T the chord
     // tension. The left side minus the right increases with T: Newton on T
     // from above the root converges monotonically.
-    let parabola = {
+    {
         let k = w * w * span * span * chord / 24.0;
         let t_stretch = ea * (chord / l0 - 1.0);
         let t_sag = if l0 > chord { (k / (l0 - chord)).sqrt() } else { 0.0 };
@@ -304,8 +304,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndFo
             horizontal: hf,
             vertical_a: vm - half,
         })
-    };
-    parabola
+    }
 }
 
 /// Peyrot's estimate from the inextensible catenary, for strongly sagging cables.
