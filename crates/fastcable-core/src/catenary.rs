@@ -300,7 +300,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndFo
             let tsum = norm2(hf, vm - half) + norm2(hf, vm + half);
             vm = height / (l0 * (2.0 / tsum + 1.0 / ea));
         }
-        (t.is_finite() && t > 0.0 && vm.is_finite()).then(|| EndForces {
+        (t.is_finite() && t > 0.0 && vm.is_finite()).then_some(EndForces {
             horizontal: hf,
             vertical_a: vm - half,
         })
