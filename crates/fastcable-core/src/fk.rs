@@ -241,26 +241,21 @@ pub fn fk(
         validate_pose(g, "guess")?;
         return catenary_first(model, kind, lengths, g, data, opts);
     }
-    let (seed, line) = line_from_home(model, lengths, opts);
     match kind {
-        CableModel::Line => line,
+        CableModel::Line => line_from_home(model, lengths, opts).1,
         CableModel::Catenary => {
-            // Near the edge of the line model's feasible set its FK may fail
-            // where the catenary's does not: start from the seed then.
-            // The line solution is the natural start. Where the line model
-            // fails (its lengths leave a sagging cable slack), its seed, and
-            // last the home pose, from which the energy descent still finds
-            // the equilibrium, if more slowly.
-            let first = line.map_or(seed, |s| s.pose);
-            catenary_first(model, kind, lengths, &first, data, opts)
-                .or_else(|_| catenary_first(model, kind, lengths, &seed, data, opts))
-                .or_else(|_| {
-                    let long = KinematicsOptions {
-                        max_iterations: opts.max_iterations.max(200),
-                        ..*opts
-                    };
-                    catenary_first(model, kind, lengths, model.home(), data, &long)
-                })
+            // The seed solves the line model's inverse map to 1e-9: it is the
+            // line FK's pose, the natural start. Where that fails (lengths
+            // whose sag the line model reads as slack) the energy descent
+            // from home still finds the equilibrium, if more slowly.
+            let (seed, _) = inverse_map_seed(model, lengths);
+            catenary_first(model, kind, lengths, &seed, data, opts).or_else(|_| {
+                let long = KinematicsOptions {
+                    max_iterations: opts.max_iterations.max(200),
+                    ..*opts
+                };
+                catenary_first(model, kind, lengths, model.home(), data, &long)
+            })
         }
     }
 }
@@ -343,17 +338,9 @@ fn inverse_map_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> (Pose, u3
         // of the small platform only weakly, and a full Newton step from far
         // away can rotate onto another root of the same lengths.
         let mut positions_only = true;
-        // A finite-difference Jacobian at home, then Broyden's update: one
-        // line IK per iteration.
-        let mut jac = Matrix6::zeros();
-        for k in 0..6 {
-            let h = 1e-7 * (1.0 + q[k].abs());
-            let mut qk = q;
-            qk[k] += h;
-            if let Some(fk) = lengths_at(&qk) {
-                jac.set_column(k, &((fk - f) / h));
-            }
-        }
+        // The model's Jacobian at home, then Broyden's update: one line IK
+        // per iteration.
+        let mut jac = model.home_jacobian();
         for _ in 0..40 {
             iterations += 1;
             let dq = if positions_only {
@@ -523,4 +510,30 @@ fn canonical_pose(q: &Pose, reference: &Pose) -> Pose {
     let [a, b, g] = euler_angles(&rotation(q));
     let near = |x: f64, r: f64| x + (2.0 * PI) * ((r - x) / (2.0 * PI)).round();
     [q[0], q[1], q[2], near(a, reference[3]), b, near(g, reference[5])]
+}
+
+/// d IK_line / d q at the home pose by forward differences (zero where the
+/// line IK is undefined there).
+pub(crate) fn home_inverse_jacobian(model: &Manipulator) -> Matrix6<f64> {
+    let cables = model.cables();
+    let lengths_at = |q: &Pose| -> Option<Vector6<f64>> {
+        let geometry = cable_geometry(model, q);
+        let t = signed_line_tensions(model, &geometry).ok()?;
+        Some(Vector6::from_fn(|i, _| {
+            crate::line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea)
+        }))
+    };
+    let q = *model.home();
+    let mut jac = Matrix6::zeros();
+    if let Some(f) = lengths_at(&q) {
+        for k in 0..6 {
+            let h = 1e-7 * (1.0 + q[k].abs());
+            let mut qk = q;
+            qk[k] += h;
+            if let Some(fk) = lengths_at(&qk) {
+                jac.set_column(k, &((fk - f) / h));
+            }
+        }
+    }
+    jac
 }

@@ -2,7 +2,9 @@
 //! "Model"): geometry, cables and load. It is `Send + Sync`; per-thread
 //! scratch state lives in [`crate::Data`].
 
-use nalgebra::Vector3;
+use std::sync::OnceLock;
+
+use nalgebra::{Matrix6, Vector3};
 
 use crate::catenary::Cable;
 use crate::error::{positive, CableError, Result};
@@ -22,6 +24,8 @@ pub struct Manipulator {
     gravity: f64,
     home: Pose,
     ground: f64,
+    /// d IK_line / d q at `home`, computed on first use (FK's seed).
+    home_jacobian: OnceLock<Matrix6<f64>>,
 }
 
 /// The FAST 40 m similarity model of the paper's Table 1.
@@ -118,6 +122,7 @@ impl Manipulator {
             gravity: positive("gravity", gravity)?,
             home,
             ground: f64::NEG_INFINITY,
+            home_jacobian: OnceLock::new(),
         })
     }
 
@@ -150,6 +155,7 @@ impl Manipulator {
             gravity: GRAVITY_M_PER_S2,
             home: HOME_POSE,
             ground: GROUND_Z_M,
+            home_jacobian: OnceLock::new(),
         }
     }
 
@@ -215,6 +221,15 @@ impl Manipulator {
         }
         self.ground = ground;
         Ok(self)
+    }
+
+    /// d IK_line / d q at the home pose (m per m or rad), FK's first
+    /// Jacobian; computed once per model.
+    #[must_use]
+    pub fn home_jacobian(&self) -> Matrix6<f64> {
+        *self
+            .home_jacobian
+            .get_or_init(|| crate::fk::home_inverse_jacobian(self))
     }
 
     /// A length scale of the platform for scaling moments (m).
