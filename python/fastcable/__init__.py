@@ -28,25 +28,60 @@ from fastcable.cable import (
     line_tension,
     line_unstrained_length,
 )
+from fastcable.compensation import (
+    PAPER,
+    Fit,
+    Polynomial,
+    commanded_lengths,
+    fit_ga,
+    fit_least_squares,
+    pose_errors,
+)
 from fastcable.manipulator import FkResult, IkResult, Manipulator, fast_model
+from fastcable.study import StudyConfig, StudyResult, run_study
+from fastcable.trajectories import (
+    Trajectory,
+    arc_trajectory,
+    circle_trajectory,
+    line_trajectory,
+    paper_trajectories,
+)
+from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
+    "DEFAULT_WORKSPACE",
+    "PAPER",
     "STATUS",
     "CatenarySolution",
     "ConvergenceError",
     "EndTensions",
+    "Fit",
     "FkResult",
     "IkResult",
     "Manipulator",
+    "Polynomial",
     "SingularConfigurationError",
     "SlackCableError",
+    "StudyConfig",
+    "StudyResult",
+    "Trajectory",
+    "Workspace",
     "__version__",
+    "arc_trajectory",
     "catenary_end_tensions",
     "catenary_forces",
     "catenary_profile",
     "catenary_shape",
     "catenary_solve",
+    "circle_trajectory",
+    "commanded_lengths",
     "fast_model",
+    "fit_ga",
+    "fit_least_squares",
     "line_tension",
+    "line_trajectory",
     "line_unstrained_length",
+    "paper_trajectories",
+    "pose_errors",
+    "run_study",
 ]

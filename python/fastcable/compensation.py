@@ -28,8 +28,11 @@ from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import OptimizeResult, differential_evolution
-from scipy.spatial.transform import Rotation
+from scipy.optimize import (  # type: ignore[import-untyped]
+    OptimizeResult,
+    differential_evolution,
+)
+from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 
 from fastcable.manipulator import Manipulator
 
@@ -276,7 +279,8 @@ class FitProblem:
 
     def coordinates(self, c: npt.ArrayLike) -> Float:
         """Search coordinates (..., 7) of coefficients ``c`` (..., 7)."""
-        out: Float = np.linalg.solve(self.transform, np.asarray(c, dtype=np.float64).T).T
+        sol = np.linalg.solve(self.transform, np.asarray(c, dtype=np.float64).T)
+        out: Float = np.asarray(sol.T, dtype=np.float64)
         return out
 
     def position_errors(self, coefficients: npt.ArrayLike) -> Float:
@@ -337,6 +341,11 @@ class Fit:
     seconds: float
     history: tuple[float, ...] = ()
     settings: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def coefficients(self) -> dict[str, float]:
+        """The fitted coefficients a1..d by name."""
+        return self.polynomial.as_dict()
 
     @property
     def feasible(self) -> bool:
@@ -513,7 +522,7 @@ def fit_least_squares(
     history: list[float] = []
     rms = math.inf
     steps = 0
-    for steps in range(1, max_iterations + 1):  # noqa: B007 - reported below
+    for steps in range(1, max_iterations + 1):
         sets = np.vstack([u[None], u + eye, u - eye])
         e = problem.position_errors(problem.coefficients(sets)).reshape(15, -1) * 1e3  # mm
         r0 = e[0]

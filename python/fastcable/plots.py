@@ -7,28 +7,30 @@ log axes clip values below a stated floor and say so in the legend.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import functools
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import numpy.typing as npt
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
-from fastcable.cable import catenary_profile  # noqa: E402
-from fastcable.compensation import PAPER_RMS_MM  # noqa: E402
-from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult  # noqa: E402
-from fastcable.trajectories import PAPER_MEASURED_RMS_MM  # noqa: E402
+from fastcable.cable import catenary_profile
+from fastcable.compensation import PAPER_RMS_MM
+from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.trajectories import PAPER_MEASURED_RMS_MM
 
 __all__ = [
     "COLORS",
+    "FIGURE_KEYS",
     "FLOOR_MM",
     "FLOOR_MRAD",
     "plot_cable_profiles",
@@ -39,11 +41,22 @@ __all__ = [
     "save_all",
 ]
 
+#: The figures :func:`save_all` draws, without the trajectories' (``trajectory_<name>``).
+FIGURE_KEYS: tuple[str, ...] = ("line_model_error", "compensation", "convergence", "cable_profiles")
+
 Float = npt.NDArray[np.float64]
 
 #: Values below these are drawn at the floor on log axes (mm, mrad).
 FLOOR_MM: float = 1e-6
 FLOOR_MRAD: float = 1e-6
+#: Short strategy names for legends.
+SHORT_LABELS: dict[str, str] = {
+    "line": "line model alone",
+    "paper": "paper's coefficients",
+    "ga": "GA fit",
+    "least_squares": "least-squares fit",
+    "catenary": "exact catenary IK",
+}
 #: One colour per strategy, the same in every figure.
 COLORS: dict[str, str] = {
     "line": "#d62728",
@@ -68,7 +81,7 @@ _STYLE: dict[str, Any] = {
 
 @contextmanager
 def _style() -> Iterator[None]:
-    with plt.rc_context(_STYLE):
+    with plt.rc_context(cast(Any, _STYLE)):
         yield
 
 
@@ -109,7 +122,8 @@ def plot_line_model_error(result: StudyResult, path: Path) -> Path:
     top = mdz > 0.5 * result.workspace.thickness
     levels = MaxNLocator(14).tick_values(float(np.nanmin(me)), float(np.nanmax(me)))
     with _style():
-        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5), layout="constrained")
+        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5))
+        fig.subplots_adjust(wspace=0.25, hspace=0.28, top=0.9)
         for a, sel, where in (
             (ax[0, 0], ~top, "on the crown surface (workspace bottom)"),
             (ax[0, 1], top, f"{result.workspace.thickness:g} m above the crown (workspace top)"),
@@ -138,7 +152,8 @@ def plot_line_model_error(result: StudyResult, path: Path) -> Path:
             "Modeling error of the line model (eq. 28): IK by the line, FK by the exact catenary\n"
             f"held-out RMS {s['rms_mm']:.2f} mm, max {s['max_mm']:.2f} mm "
             f"(the platform sits {np.mean(ez):.1f} mm too high on average); "
-            f"orientation RMS {s['rms_mrad']:.2f} mrad"
+            f"orientation RMS {s['rms_mrad']:.2f} mrad",
+            y=0.975,
         )
         return _save(fig, path)
 
@@ -148,7 +163,8 @@ def plot_compensation(result: StudyResult, path: Path) -> Path:
     q = result.validation_poses
     need_mm = result.needed_correction.ravel() * 1e3
     with _style():
-        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5), layout="constrained")
+        fig, ax = plt.subplots(2, 2, figsize=(13, 10.5))
+        fig.subplots_adjust(wspace=0.28, hspace=0.32)
         a = ax[0, 0]
         lo, hi = float(need_mm.min()), float(need_mm.max())
         a.plot([lo, hi], [lo, hi], color="k", lw=1, ls="--", label="exact (dl0 = needed)")
@@ -161,9 +177,13 @@ def plot_compensation(result: StudyResult, path: Path) -> Path:
                 color=COLORS[name],
                 label=STRATEGY_LABELS[name],
             )
-        a.set_xlabel("needed correction per cable: l0_catenary − l0_line (mm)")
+        a.set_xlabel("needed correction per cable: l0_catenary - l0_line (mm)")
         a.set_ylabel("polynomial's correction dl0 (mm)")
         a.set_title("(a) eq. 34's correction against the exact one")
+        top = max(
+            float(need_mm.max()), *(float(v.max()) * 1e3 for v in result.corrections.values())
+        )
+        a.set_ylim(0.0, top * 1.4)  # room for the legend above the points
         a.legend(loc="upper left", markerscale=3)
 
         a = ax[0, 1]
@@ -212,7 +232,8 @@ def plot_convergence(result: StudyResult, path: Path) -> Path:
     ga = result.fits["ga"]
     ls = result.fits["least_squares"]
     with _style():
-        fig, ax = plt.subplots(1, 2, figsize=(13, 4.5), layout="constrained")
+        fig, ax = plt.subplots(1, 2, figsize=(13, 4.5))
+        fig.subplots_adjust(wspace=0.25)
         ax[0].semilogy(np.arange(1, len(ga.history) + 1), ga.history, color=COLORS["ga"])
         ax[0].axhline(PAPER_RMS_MM, color="k", ls=":", label="paper's fit: RMS 0.788 mm")
         ax[0].axhline(ls.rms_mm, color=COLORS["least_squares"], ls="--", label="least squares")
@@ -251,21 +272,19 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
     tr = result.trajectories[name]
     t = tr.trajectory.times
     with _style():
-        fig, ax = plt.subplots(2, 1, figsize=(15, 8.5), sharex=True, layout="constrained")
+        fig, ax = plt.subplots(2, 1, figsize=(15, 8.5), sharex=True)
+        fig.subplots_adjust(hspace=0.12)
         for s in STRATEGIES:
             v = tr.errors[s]
             summ = v.summary()
-            lab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mm']:.3g} mm"
-            olab = f"{STRATEGY_LABELS[s]}: RMS {summ['rms_mrad']:.3g} mrad"
+            name_s = SHORT_LABELS[s]
+            lab = f"{name_s}: RMS {summ['rms_mm']:.3g} mm"
+            olab = f"{name_s}: RMS {summ['rms_mrad']:.3g} mrad"
             if summ["max_mm"] < FLOOR_MM:
-                lab = f"{STRATEGY_LABELS[s]}: max {summ['max_mm']:.1e} mm (drawn at {FLOOR_MM:g})"
+                lab = f"{name_s}: max {summ['max_mm']:.0e} mm, drawn at {FLOOR_MM:g}"
             if summ["max_mrad"] < FLOOR_MRAD:
-                olab = (
-                    f"{STRATEGY_LABELS[s]}: max {summ['max_mrad']:.1e} mrad (drawn at {FLOOR_MRAD:g})"
-                )
-            ax[0].plot(
-                t, np.maximum(v.position_mm, FLOOR_MM), color=COLORS[s], lw=1.3, label=lab
-            )
+                olab = f"{name_s}: max {summ['max_mrad']:.0e} mrad, drawn at {FLOOR_MRAD:g}"
+            ax[0].plot(t, np.maximum(v.position_mm, FLOOR_MM), color=COLORS[s], lw=1.3, label=lab)
             ax[1].plot(
                 t, np.maximum(v.orientation_mrad, FLOOR_MRAD), color=COLORS[s], lw=1.3, label=olab
             )
@@ -274,7 +293,7 @@ def plot_trajectory(result: StudyResult, name: str, path: Path) -> Path:
             color="k",
             ls="--",
             lw=1,
-            label=f"paper's measured RMS on the real model: {PAPER_MEASURED_RMS_MM[name]} mm",
+            label=f"paper, measured on the real model: RMS {PAPER_MEASURED_RMS_MM[name]} mm",
         )
         ax[0].set_yscale("log")
         ax[0].set_ylim(FLOOR_MM * 0.5, 200)
@@ -298,7 +317,7 @@ FIGURE: dict[str, int] = {"line": 12, "arc": 13, "circle": 14}
 #: Poses of the cable-profile figure: (label, pose).
 PROFILE_POSES: tuple[tuple[str, tuple[float, ...]], ...] = (
     ("workspace bottom (0, 0, 8.4) m, level", (0.0, 0.0, 8.4, 0.0, 0.0, 0.0)),
-    ("arc end (2, 0, 8.7) m, β = −6°", (2.0, 0.0, 8.7, 0.0, -np.radians(6.0), 0.0)),
+    ("arc end (2, 0, 8.7) m, β = -6°", (2.0, 0.0, 8.7, 0.0, -np.radians(6.0), 0.0)),
     ("line top (0, 0, 9.4) m, level", (0.0, 0.0, 9.4, 0.0, 0.0, 0.0)),
 )
 
@@ -308,9 +327,7 @@ def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float 
     robot = result.robot
     cmap = plt.get_cmap("tab10")
     with _style():
-        fig, ax = plt.subplots(
-            1, len(PROFILE_POSES), figsize=(16, 5.6), sharey=True, layout="constrained"
-        )
+        fig, ax = plt.subplots(1, len(PROFILE_POSES), figsize=(16, 5.6), sharey=True)
         for k, (label, pose) in enumerate(PROFILE_POSES):
             a = ax[k]
             ik = robot.ik(np.array(pose), cable="catenary")
@@ -341,20 +358,39 @@ def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float 
         ax[0].set_ylabel("height z (m)")
         fig.suptitle(
             f"Cable profiles by the elastic catenary (solid) with the sag below the chord (dashed) "
-            f"exaggerated {exaggeration:g}x; labels give the true largest vertical sag and H"
+            f"exaggerated {exaggeration:g}x; labels give the true largest vertical sag and H",
+            y=0.99,
         )
+        fig.subplots_adjust(wspace=0.08, top=0.86)
         return _save(fig, path)
 
 
-def save_all(result: StudyResult, out: Path) -> dict[str, Path]:
-    """Draw every figure into directory ``out``; returns {figure key: path}."""
+def _draw_trajectory(result: StudyResult, name: str, path: Path) -> Path:
+    return plot_trajectory(result, name, path)
+
+
+def save_all(
+    result: StudyResult,
+    out: Path,
+    *,
+    on_figure: Callable[[str], None] | None = None,
+) -> dict[str, Path]:
+    """Draw every figure into directory ``out``; returns {figure key: path}.
+
+    ``on_figure(key)`` is called after each figure is written (for progress).
+    """
     out = Path(out)
-    paths = {
-        "line_model_error": plot_line_model_error(result, out / "line_model_error.png"),
-        "compensation": plot_compensation(result, out / "compensation.png"),
-        "convergence": plot_convergence(result, out / "convergence.png"),
-    }
+    jobs: list[tuple[str, Callable[[Path], Path]]] = [
+        ("line_model_error", lambda p: plot_line_model_error(result, p)),
+        ("compensation", lambda p: plot_compensation(result, p)),
+        ("convergence", lambda p: plot_convergence(result, p)),
+    ]
     for name in result.trajectories:
-        paths[f"trajectory_{name}"] = plot_trajectory(result, name, out / f"trajectory_{name}.png")
-    paths["cable_profiles"] = plot_cable_profiles(result, out / "cable_profiles.png")
+        jobs.append((f"trajectory_{name}", functools.partial(_draw_trajectory, result, name)))
+    jobs.append(("cable_profiles", lambda p: plot_cable_profiles(result, p)))
+    paths: dict[str, Path] = {}
+    for key, draw in jobs:
+        paths[key] = draw(out / f"{key}.png")
+        if on_figure is not None:
+            on_figure(key)
     return paths

@@ -20,8 +20,9 @@ import math
 import os
 import platform
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -166,7 +167,10 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
             }
         comp[name] = entry
     comp["paper"]["paper_reported_rms_mm"] = PAPER_RMS_MM
-    comp["catenary"] = {**result.validation["catenary"].summary(), "n": len(result.validation_poses)}
+    comp["catenary"] = {
+        **result.validation["catenary"].summary(),
+        "n": len(result.validation_poses),
+    }
     trajs: dict[str, Any] = {}
     for name, tr in result.trajectories.items():
         t = tr.trajectory
@@ -183,7 +187,7 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
     out = {
         "fastcable_version": __version__,
         "command": command,
-        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "seed": result.seed,
         "quick": result.quick,
         "config": asdict(result.config),
@@ -280,7 +284,25 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
             rows,
         )
     )
-    add("")
+    ga_s, ls_s = val["ga"].summary(), val["least_squares"].summary()
+    add(
+        f"\nThe line model leaves the platform {_f(line_s['rms_mm'], 1)} mm RMS from where it "
+        f"should be; the paper's printed coefficients, evaluated as printed, repair only "
+        f"{_f(100 * (1 - comp['paper']['rms_mm'] / line_s['rms_mm']), 0)} % of that. Refitted, "
+        f"the same seven-coefficient polynomial does up to {_f(PAPER_RMS_MM / ls_s['rms_mm'], 0)}x "
+        f"better than the paper's fit: {_f(ga_s['rms_mm'], 4)} mm RMS by the paper's own method "
+        f"(GA) and {_f(ls_s['rms_mm'], 4)} mm by least squares, which needs "
+        f"{_f(ga_fit.nfev / max(ls_fit.nfev, 1), 0)}x fewer FK evaluations "
+        f"({_f(ls_fit.seconds, 2)} s against {_f(ga_fit.seconds, 1)} s)"
+        + (
+            ". Both reach the same optimum: the paper's 0.788 mm was the limit of its search, "
+            "not of its polynomial."
+            if abs(ga_s["rms_mm"] - ls_s["rms_mm"]) < 0.05 * ls_s["rms_mm"]
+            else "."
+        )
+        + " Both trade orientation for position (they fit position only, as eq. 29 does). "
+        "The exact catenary IK has no modeling error at all and costs microseconds per pose.\n"
+    )
     trows = []
     for name, tr in result.trajectories.items():
         cells = [name, f"{PAPER_MEASURED_RMS_MM[name]}"]
@@ -365,8 +387,15 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add("")
     add(
         _table(
-            ["fit", "fit-set RMS (mm)", "fit-set max (mm)", "eq. 30 met", "iterations",
-             "FK poses evaluated", "seconds"],
+            [
+                "fit",
+                "fit-set RMS (mm)",
+                "fit-set max (mm)",
+                "eq. 30 met",
+                "iterations",
+                "FK poses evaluated",
+                "seconds",
+            ],
             [
                 [
                     STRATEGY_LABELS[f.method],
@@ -395,7 +424,7 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add(
         "\n**The GA fit.** `scipy.optimize.differential_evolution` on eq. 29 (RMS position "
         "error through the exact catenary FK) with eq. 30 as a penalty: objective = RMS + "
-        f"{gs.get('penalty')} × max(0, max error − ε0), "
+        f"{gs.get('penalty')} * max(0, max error - ε0), "
         f"ε0 = {gs.get('eps0_mm')} mm (mm). Scaling: it searches the fit set's eq. 34 terms "
         "whitened (SVD of the 7 per-coefficient length columns over all fit-set cables), so "
         "each search coordinate moves the cable lengths by 1 mm RMS along an orthogonal "
@@ -444,10 +473,7 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add(
         _table(
             ["reading of eq. 35", "held-out RMS (mm)", "max (mm)"],
-            [
-                [k, _f(v["rms_mm"], 2), _f(v["max_mm"], 2)]
-                for k, v in diag["readings"].items()
-            ],
+            [[k, _f(v["rms_mm"], 2), _f(v["max_mm"], 2)] for k, v in diag["readings"].items()],
         )
     )
     add("")
@@ -520,6 +546,7 @@ def write_report(
     *,
     command: str = "",
     started: float | None = None,
+    on_figure: Callable[[str], None] | None = None,
 ) -> ReportFiles:
     """Write the PNGs, ``results.json`` and ``report.md`` of ``result`` into ``out``.
 
@@ -534,6 +561,8 @@ def write_report(
         ``time.perf_counter()`` at the start of the run: the recorded
         ``seconds`` then include the figures and files. Default: the study's
         own time plus that of this function.
+    on_figure : callable, optional
+        Called with each figure's key once it is written (for progress).
 
     Returns
     -------
@@ -544,7 +573,7 @@ def write_report(
     out_dir.mkdir(parents=True, exist_ok=True)
     from fastcable.plots import save_all  # matplotlib is imported only when drawing
 
-    figs = save_all(result, out_dir)
+    figs = save_all(result, out_dir, on_figure=on_figure)
     result.timings["figures"] = time.perf_counter() - t0
     result.seconds = (
         time.perf_counter() - started

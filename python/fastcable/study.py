@@ -304,9 +304,7 @@ def _paper_diagnostics(
         "needed_mean_mm": float(np.mean(needed) * 1e3),
         "needed_std_mm": float(np.std(needed) * 1e3),
         "correlation_with_needed": float(np.corrcoef(printed.ravel(), needed.ravel())[0, 1]),
-        "scale_that_best_fits_needed": float(
-            np.sum(printed * needed) / np.sum(printed * printed)
-        ),
+        "scale_that_best_fits_needed": float(np.sum(printed * needed) / np.sum(printed * printed)),
         "readings": {},
     }
     for name, dl in readings.items():
@@ -435,10 +433,11 @@ def run_study(
             validation[name] = ErrorSet.of(
                 pose_errors(robot, val_poses, ik_line.lengths + dl), val_poses
             )
-        validation["catenary"] = ErrorSet.of(
-            pose_errors(robot, val_poses, robot.ik(val_poses, cable="catenary").lengths),
-            val_poses,
+        # FK from the model's default start (not the target, where it would start at rest)
+        fk_cat = robot.fk(
+            robot.ik(val_poses, cable="catenary").lengths, cable="catenary", on_error="mask"
         )
+        validation["catenary"] = ErrorSet.of(np.atleast_2d(fk_cat.poses) - val_poses, val_poses)
         diag = _paper_diagnostics(robot, val_poses, needed, line_val)
         timings["held-out evaluation"] = time.perf_counter() - t
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 
 __all__ = [
     "CROWN_RADIUS",
@@ -152,7 +152,9 @@ class Workspace:
         -------
         ndarray, (n, 3) or (3,)
         """
-        return lean_orientation(positions, tilt_per_radius=self.tilt / self.radius, center=self.center)
+        return lean_orientation(
+            positions, tilt_per_radius=self.tilt / self.radius, center=self.center
+        )
 
     def poses_at(self, positions: npt.ArrayLike) -> Float:
         """Full poses (n, 6) (m, rad) for ``positions`` (n, 3), with the workspace's orientation."""

@@ -1,0 +1,425 @@
+"""The ``fastcable`` command: reproduce the paper's study, or solve IK/FK from the shell.
+
+    fastcable reproduce [--out DIR] [--quick] [--seed N] [--quiet]
+    fastcable ik X Y Z ALPHA BETA GAMMA [--cable catenary|line] [--deg] [--format json|csv]
+    fastcable ik --csv POSES.csv ...
+    fastcable fk L1 L2 L3 L4 L5 L6 [--guess X Y Z A B G] ...
+    fastcable fk --csv LENGTHS.csv ...
+
+Errors (bad input, slack cables, no convergence, unreadable files) print one
+line on stderr and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import shlex
+import sys
+import textwrap
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+import numpy.typing as npt
+
+from fastcable._core import __version__
+from fastcable._errors import ConvergenceError
+from fastcable.manipulator import Manipulator, fast_model
+from fastcable.workspace import CROWN_RADIUS, Workspace
+
+__all__ = ["build_parser", "main"]
+
+Float = npt.NDArray[np.float64]
+
+_POSE_NAMES = ("x", "y", "z", "alpha", "beta", "gamma")
+_DESCRIPTION = """\
+Kinematics and statics of the FAST telescope's six-cable feed support with
+heavy, elastic cables (the FAST 40 m similarity model by default).
+
+The main job is `fastcable reproduce`: it redoes the paper's whole study
+(section 3: the line model's modeling error, the compensation polynomial,
+the three trajectories) and writes a report with figures. `ik` and `fk`
+solve one pose or length set, or a CSV file of many.
+"""
+_EPILOG = """\
+examples:
+  fastcable reproduce                         full study into ./fastcable-report
+  fastcable reproduce --quick --out /tmp/r    a small version in seconds
+  fastcable ik 0 0 8.4 0 0 0                  unstrained lengths at a pose (m, rad)
+  fastcable ik 2 0 8.7 0 -6 0 --deg           angles in degrees
+  fastcable ik --csv poses.csv --format csv   many poses, CSV out
+  fastcable fk 21.8 21.8 21.8 21.8 21.8 21.8  where the platform hangs
+
+units: SI (m, N, rad; degrees with --deg). Poses are x y z alpha beta gamma
+with R = Rz(gamma) Ry(beta) Rx(alpha); cables are ordered 1..6.
+"""
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    def __init__(self, prog: str) -> None:
+        super().__init__(prog, max_help_position=30, width=90)
+
+    def _format_action(self, action: argparse.Action) -> str:
+        # List the commands flush under "commands:", without the COMMAND pseudo-entry.
+        if isinstance(action, argparse._SubParsersAction):
+            return "".join(self._format_action(a) for a in action._get_subactions())
+        return super()._format_action(action)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``fastcable`` command."""
+    p = argparse.ArgumentParser(
+        prog="fastcable",
+        description=_DESCRIPTION,
+        epilog=_EPILOG,
+        formatter_class=_Formatter,
+    )
+    p.add_argument("--version", action="version", version=f"fastcable {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    sub.required = False
+
+    r = sub.add_parser(
+        "reproduce",
+        help="redo the paper's study and write report.md, results.json and figures",
+        description=textwrap.fill(
+            "Redo the paper's section 3 on the FAST similarity model: the line model's "
+            "modeling error over the workspace, the compensation polynomial (the paper's "
+            "printed coefficients, a GA fit and a least-squares fit, on a held-out set), and "
+            "the line, arc and circle trajectories for five strategies (line model, paper's "
+            "coefficients, GA, least squares, exact catenary IK). Writes report.md, "
+            "results.json and PNG figures into DIR. The full run takes about a minute on "
+            "two cores; --quick takes seconds.",
+            width=80,
+        ),
+        formatter_class=_Formatter,
+    )
+    r.add_argument(
+        "--out",
+        metavar="DIR",
+        default="fastcable-report",
+        help="output directory (default: %(default)s)",
+    )
+    r.add_argument(
+        "--quick", action="store_true", help="a small version that runs in seconds (for tests)"
+    )
+    r.add_argument(
+        "--seed", type=int, default=0, metavar="N", help="seed of samples and GA (default: 0)"
+    )
+    r.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    w = r.add_argument_group(
+        "workspace (default: conventions.md's sphere crown; the trajectories stay the paper's)"
+    )
+    w.add_argument(
+        "--radius",
+        type=float,
+        default=2.0,
+        metavar="M",
+        help="largest radius (m; default: %(default)s)",
+    )
+    w.add_argument(
+        "--bottom",
+        type=float,
+        default=8.4,
+        metavar="Z",
+        help="crown's lowest point z (m; default: %(default)s)",
+    )
+    w.add_argument(
+        "--crown-radius",
+        type=float,
+        default=CROWN_RADIUS,
+        metavar="M",
+        help="crown's radius of curvature (m; default: %(default).4f)",
+    )
+    w.add_argument(
+        "--thickness",
+        type=float,
+        default=1.0,
+        metavar="M",
+        help="height above the crown (m; default: %(default)s)",
+    )
+    w.add_argument(
+        "--tilt",
+        type=float,
+        default=6.0,
+        metavar="DEG",
+        help="lean at the largest radius (deg; default: %(default)s)",
+    )
+
+    for name, what, count_name in (
+        ("ik", "pose", "X Y Z ALPHA BETA GAMMA"),
+        ("fk", "lengths", "L1 L2 L3 L4 L5 L6"),
+    ):
+        help_text = (
+            "inverse kinematics: the unstrained cable lengths that hold a pose"
+            if name == "ik"
+            else "forward kinematics: where the platform hangs on given unstrained lengths"
+        )
+        s = sub.add_parser(
+            name, help=help_text, description=help_text + ".", formatter_class=_Formatter
+        )
+        s.add_argument(
+            "values",
+            nargs="*",
+            type=float,
+            metavar=count_name.split()[0],
+            help=f"one {what}: {count_name} ({'m, rad' if name == 'ik' else 'm'})",
+        )
+        s.add_argument(
+            "--csv",
+            metavar="FILE",
+            help=f"read many: rows of 6 numbers ({count_name}), optional header; '-' = stdin",
+        )
+        s.add_argument(
+            "--cable",
+            choices=("catenary", "line"),
+            default="catenary",
+            help="cable model (default: %(default)s)",
+        )
+        s.add_argument(
+            "--format",
+            choices=("json", "csv"),
+            default="json",
+            help="output format (default: %(default)s)",
+        )
+        s.add_argument(
+            "--deg", action="store_true", help="pose angles in degrees (input and output)"
+        )
+        s.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+        if name == "fk":
+            s.add_argument(
+                "--guess",
+                nargs=6,
+                type=float,
+                metavar="Q",
+                help="starting pose X Y Z ALPHA BETA GAMMA (default: the model's home)",
+            )
+    return p
+
+
+# ---------------------------------------------------------------------------
+# ik / fk
+# ---------------------------------------------------------------------------
+def _read_rows(args: argparse.Namespace, what: str) -> Float:
+    if args.csv is not None and args.values:
+        raise ValueError(f"give either six numbers or --csv, not both ({what})")
+    if args.csv is None:
+        if len(args.values) != 6:
+            raise ValueError(f"{what} needs exactly 6 numbers, got {len(args.values)}")
+        return np.array([args.values], dtype=np.float64)
+    text = sys.stdin.read() if args.csv == "-" else Path(args.csv).read_text(encoding="utf-8")
+    rows: list[list[float]] = []
+    for k, rec in enumerate(csv.reader(io.StringIO(text))):
+        cells = [c.strip() for c in rec if c.strip() != ""]
+        if not cells or cells[0].startswith("#"):
+            continue
+        try:
+            vals = [float(c) for c in cells]
+        except ValueError:
+            if not rows and k == 0:
+                continue  # a header line
+            raise ValueError(f"{args.csv}: line {k + 1}: not numbers: {','.join(cells)}") from None
+        if len(vals) != 6:
+            raise ValueError(f"{args.csv}: line {k + 1}: expected 6 numbers, got {len(vals)}")
+        rows.append(vals)
+    if not rows:
+        raise ValueError(f"{args.csv}: no rows")
+    return np.array(rows, dtype=np.float64)
+
+
+def _angles_in(q: Float, deg: bool) -> Float:
+    q = q.copy()
+    if deg:
+        q[:, 3:] = np.radians(q[:, 3:])
+    return q
+
+
+def _angles_out(q: Float, deg: bool) -> Float:
+    q = np.array(q, dtype=np.float64, copy=True)
+    if deg:
+        q[:, 3:] = np.degrees(q[:, 3:])
+    return q
+
+
+def _num(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _emit(records: list[dict[str, Any]], fmt: str, stream: TextIO) -> None:
+    if fmt == "json":
+        # One key per line, each list on one line: readable and still strict JSON.
+        blocks = []
+        for r in records:
+            items = [
+                f"    {json.dumps(k)}: {json.dumps(_jsonable(v), allow_nan=False)}"
+                for k, v in r.items()
+            ]
+            blocks.append("  {\n" + ",\n".join(items) + "\n  }")
+        stream.write("[\n" + ",\n".join(blocks) + "\n]\n")
+        return
+    header: list[str] = []
+    for k, v in records[0].items():
+        header += [f"{k}{i + 1}" for i in range(len(v))] if isinstance(v, list) else [k]
+    w = csv.writer(stream, lineterminator="\n")
+    w.writerow(header)
+    for r in records:
+        row: list[Any] = []
+        for v in r.values():
+            row += [repr(float(x)) for x in v] if isinstance(v, list) else [v]
+        w.writerow(row)
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, list):
+        return [_num(x) for x in v]
+    if isinstance(v, float):
+        return _num(v)
+    return v
+
+
+def _pose_record(q: Float) -> dict[str, Any]:
+    return {n: float(v) for n, v in zip(_POSE_NAMES, q, strict=True)}
+
+
+def _cmd_ik(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int:
+    poses = _angles_in(_read_rows(args, "a pose"), args.deg)
+    ik = robot.ik(poses, cable=args.cable)
+    shown = _angles_out(poses, args.deg)
+    recs = []
+    for k in range(len(poses)):
+        recs.append(
+            {
+                **_pose_record(shown[k]),
+                "l": ik.lengths[k].tolist(),
+                "H": ik.H[k].tolist(),
+                "V_A": ik.V_A[k].tolist(),
+                "T": ik.tension[k].tolist(),
+            }
+        )
+    _emit(recs, args.format, stream)
+    return 0
+
+
+def _cmd_fk(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int:
+    lengths = _read_rows(args, "a length set")
+    guess = None
+    if args.guess is not None:
+        guess = _angles_in(np.array([args.guess], dtype=np.float64), args.deg)
+    fk = robot.fk(lengths, cable=args.cable, guess=guess)
+    poses = _angles_out(fk.poses, args.deg)
+    recs = []
+    for k in range(len(lengths)):
+        recs.append(
+            {
+                "l": lengths[k].tolist(),
+                **_pose_record(poses[k]),
+                "converged": bool(fk.converged[k]),
+                "H": fk.H[k].tolist(),
+                "V_A": fk.V_A[k].tolist(),
+            }
+        )
+    _emit(recs, args.format, stream)
+    return 0
+
+
+# ---------------------------------------------------------------------------
+# reproduce
+# ---------------------------------------------------------------------------
+def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from fastcable.report import write_report
+    from fastcable.study import STRATEGIES, run_study
+
+    t0 = time.perf_counter()
+    show = not args.quiet
+    bars = show and sys.stderr.isatty()
+    workspace = Workspace(
+        radius=args.radius,
+        bottom=args.bottom,
+        crown_radius=args.crown_radius,
+        thickness=args.thickness,
+        tilt=math.radians(args.tilt),
+    )
+    result = run_study(quick=args.quick, seed=args.seed, progress=bars, workspace=workspace)
+    command = "fastcable " + " ".join(shlex.quote(a) for a in argv)
+    if bars:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        n_figures = 4 + len(result.trajectories)
+        with Progress(
+            TextColumn("{task.description:<34}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[note]}"),
+            console=Console(file=sys.stderr),
+        ) as bar:
+            task = bar.add_task("figures and report", total=n_figures, note="")
+            files = write_report(
+                result,
+                args.out,
+                command=command,
+                started=t0,
+                on_figure=lambda key: bar.update(task, advance=1, note=f"{key}.png"),
+            )
+    else:
+        files = write_report(result, args.out, command=command, started=t0)
+    if show:
+        v = result.validation
+        print(f"fastcable reproduce{' --quick' if args.quick else ''}: {result.seconds:.1f} s")
+        print(
+            f"  line model error (held-out): RMS {v['line'].summary()['rms_mm']:.3f} mm, "
+            f"max {v['line'].summary()['max_mm']:.3f} mm"
+        )
+        for name in ("paper", "ga", "least_squares"):
+            s = v[name].summary()
+            print(f"  {name:<14} held-out RMS {s['rms_mm']:.4f} mm, max {s['max_mm']:.4f} mm")
+        print("  trajectory RMS (mm): " + "  ".join(f"{s:>13}" for s in STRATEGIES))
+        for tname, tr in result.trajectories.items():
+            cells = "  ".join(f"{tr.errors[s].summary()['rms_mm']:13.4g}" for s in STRATEGIES)
+            print(f"  {tname:<19} {cells}")
+        print(f"  report: {files.report}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``fastcable`` command with ``argv`` (default ``sys.argv[1:]``); the exit status.
+
+    fastcable errors (invalid input, slack cables, no convergence) and
+    unreadable files print one line on stderr and return 2.
+    """
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(args_list)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    try:
+        if args.command == "reproduce":
+            return _cmd_reproduce(args, args_list)
+        robot = fast_model()
+        out: TextIO
+        if args.output:
+            with Path(args.output).open("w", encoding="utf-8", newline="") as out:
+                return (
+                    _cmd_ik(robot, args, out) if args.command == "ik" else _cmd_fk(robot, args, out)
+                )
+        return (
+            _cmd_ik(robot, args, sys.stdout)
+            if args.command == "ik"
+            else _cmd_fk(robot, args, sys.stdout)
+        )
+    except (ValueError, ConvergenceError, OSError) as exc:
+        print(f"fastcable {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("fastcable: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
