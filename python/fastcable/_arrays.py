@@ -10,12 +10,29 @@ import numpy.typing as npt
 OnError = Literal["raise", "mask"]
 
 
+def invalid(argument: str, value: object, reason: str) -> ValueError:
+    """A ValueError naming the argument, with ``.argument`` and ``.value`` like the core's."""
+    err = ValueError(f"invalid input: {argument} = {value!r} ({reason})")
+    err.argument = argument  # type: ignore[attr-defined]
+    err.value = value  # type: ignore[attr-defined]
+    err.row = None  # type: ignore[attr-defined]
+    return err
+
+
 def as_float_array(x: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
-    """Convert ``x`` to a float64 array, naming ``name`` if it cannot be."""
+    """``x`` as an aligned, C-contiguous float64 array, naming ``name`` if it cannot be.
+
+    Complex input is refused rather than silently losing an imaginary part.
+    """
     try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be convertible to float64 numbers: {exc}") from None
+        raw = np.asarray(x)
+        if np.iscomplexobj(raw):
+            if np.any(raw.imag != 0):
+                raise ValueError("complex numbers with an imaginary part are not accepted")
+            raw = raw.real
+        a = np.require(raw.astype(np.float64, copy=False), requirements=["C", "A"])
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise invalid(name, x, f"must be convertible to float64 numbers: {exc}") from None
     return a
 
 
@@ -23,10 +40,25 @@ def as_rows6(x: npt.ArrayLike, name: str) -> tuple[npt.NDArray[np.float64], bool
     """``x`` as a C-contiguous (n, 6) float64 array, and whether it was one row (6,)."""
     a = as_float_array(x, name)
     if a.ndim == 1 and a.shape[0] == 6:
-        return np.ascontiguousarray(a.reshape(1, 6)), True
+        return np.require(a.reshape(1, 6), requirements=["C", "A"]), True
     if a.ndim == 2 and a.shape[1] == 6:
-        return np.ascontiguousarray(a), False
-    raise ValueError(f"{name} must have shape (6,) or (n, 6), got {a.shape}")
+        return a, False
+    raise invalid(name, a.shape, "must have shape (6,) or (n, 6)")
+
+
+def check_options(tolerance: float, max_iterations: int) -> tuple[float, int]:
+    """Validate the solvers' keyword options: 0 < tolerance < 1, 1 <= max_iterations <= 10^6."""
+    try:
+        tol = float(tolerance)
+    except (TypeError, ValueError):
+        raise invalid("tolerance", tolerance, "must be a number") from None
+    if not (np.isfinite(tol) and 0.0 < tol < 1.0):
+        raise invalid("tolerance", tolerance, "must be in (0, 1)")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer):
+        raise invalid("max_iterations", max_iterations, "must be an integer")
+    if not 1 <= int(max_iterations) <= 1_000_000:
+        raise invalid("max_iterations", max_iterations, "must be from 1 to 10^6")
+    return tol, int(max_iterations)
 
 
 def raise_errors(on_error: str) -> bool:
@@ -35,11 +67,11 @@ def raise_errors(on_error: str) -> bool:
         return True
     if on_error == "mask":
         return False
-    raise ValueError(f'on_error must be "raise" or "mask", got {on_error!r}')
+    raise invalid("on_error", on_error, 'must be "raise" or "mask"')
 
 
 def check_cable(cable: str) -> str:
     """Validate a cable-model name."""
     if cable not in ("catenary", "line"):
-        raise ValueError(f'cable must be "catenary" or "line", got {cable!r}')
+        raise invalid("cable", cable, 'must be "catenary" or "line"')
     return cable

@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fastcable import _core
-from fastcable._arrays import OnError, as_float_array, raise_errors
+from fastcable._arrays import OnError, as_float_array, check_options, invalid, raise_errors
 
 __all__ = [
     "CatenarySolution",
@@ -43,7 +43,7 @@ def _broadcast(names: tuple[str, ...], *args: npt.ArrayLike) -> tuple[tuple[int,
     except ValueError:
         shapes = ", ".join(f"{n}{a.shape}" for n, a in zip(names, arrays, strict=True))
         raise ValueError(f"arguments do not broadcast together: {shapes}") from None
-    flat = [np.ascontiguousarray(np.broadcast_to(a, shape).ravel()) for a in arrays]
+    flat = [np.require(np.broadcast_to(a, shape).ravel(), requirements=["C", "A"]) for a in arrays]
     return shape, flat
 
 
@@ -115,18 +115,15 @@ def catenary_solve(
     shape, (s, h, ln, e, ww) = _broadcast(
         ("span", "height", "l0", "ea", "w"), span, height, l0, ea, w
     )
-    if not (np.isfinite(tolerance) and tolerance > 0):
-        raise ValueError(f"tolerance must be finite and > 0, got {tolerance}")
-    if max_iterations < 1:
-        raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
+    tol, its_max = check_options(tolerance, max_iterations)
     hh, va, its, res, status = _core.catenary_forces(
         s,
         h,
         ln,
         e,
         ww,
-        tolerance=float(tolerance),
-        max_iterations=int(max_iterations),
+        tolerance=tol,
+        max_iterations=its_max,
         raise_errors=raise_errors(on_error),
     )
     return CatenarySolution(
@@ -221,7 +218,14 @@ def catenary_profile(H: float, V_A: float, l0: float, ea: float, w: float, n: in
     From A at (0, 0) to B at (L, h), equally spaced in unstrained arc length,
     x horizontal towards B.
     """
-    return _core.catenary_profile(float(H), float(V_A), float(l0), float(ea), float(w), int(n))
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 10_000_000:
+        raise invalid("n", n, "must be an integer from 2 to 10^7")
+    values = [as_float_array(x, name) for x, name in ((H, "H"), (V_A, "V_A"), (l0, "l0"), (ea, "ea"), (w, "w"))]
+    for v, name in zip(values, ("H", "V_A", "l0", "ea", "w"), strict=True):
+        if v.shape != ():
+            raise invalid(name, v.shape, "must be a scalar")
+    hh, va, ln, e, ww = (float(v) for v in values)
+    return _core.catenary_profile(hh, va, ln, e, ww, int(n))
 
 
 def line_tension(chord: npt.ArrayLike, l0: npt.ArrayLike, ea: npt.ArrayLike) -> Float:

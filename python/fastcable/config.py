@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import math
+import numbers
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -84,7 +85,20 @@ class ResolvedConfig:
         d = get("cable", "diameter_m", positive=True)
         rho = get("cable", "density_kg_per_m", positive=True)
         e = get("cable", "youngs_modulus_pa", positive=True)
-        self.ea = np.full(6, e * math.pi * d * d / 4.0)
+        ea = e * math.pi * d * d / 4.0
+        if not (math.isfinite(ea) and ea > 0):
+            self._fail(
+                "cable.diameter_m and cable.youngs_modulus_pa",
+                (d, e),
+                "give an axial stiffness E pi d^2 / 4 beyond floating point range",
+            )
+        if not (math.isfinite(rho * self.gravity) and rho * self.gravity > 0):
+            self._fail(
+                "cable.density_kg_per_m and environment.gravity_m_per_s2",
+                (rho, self.gravity),
+                "give a weight rho g beyond floating point range",
+            )
+        self.ea = np.full(6, ea)
         self.w = np.full(6, rho * self.gravity)
         self.home = self._array("solver", "home_pose", (6,))
         self.ground = (
@@ -129,9 +143,15 @@ class ResolvedConfig:
         except KeyError:
             self._fail(field, None, "missing")
             raise  # unreachable: _fail raises
-        if isinstance(v, bool) or not isinstance(v, int | float):
+        if isinstance(v, np.ndarray) and v.ndim == 0:
+            v = v.item()
+        if isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Real):
             self._fail(field, v, "must be a number")
-        x = float(v)
+        try:
+            x = float(v)
+        except OverflowError:
+            self._fail(field, v, "must be finite")
+            raise
         if not math.isfinite(x) or (positive and x <= 0):
             self._fail(field, v, "must be finite and > 0" if positive else "must be finite")
         return x
@@ -145,7 +165,7 @@ class ResolvedConfig:
             raise
         try:
             a = np.asarray(v, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             self._fail(field, v, "must be an array of numbers")
             raise
         ok = a.ndim == len(shape) and all(s in (-1, n) for s, n in zip(shape, a.shape, strict=True))
@@ -175,7 +195,7 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     try:
         with p.open("rb") as f:
             return tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{p}: not valid TOML: {exc}") from None
 
 
@@ -198,10 +218,15 @@ def with_overrides(raw: dict[str, Any], overrides: Mapping[str, Any]) -> dict[st
         if name in _SCALARS:
             section, key = _SCALARS[name]
             out.setdefault(section, {})[key] = value
-        elif name == "home":
-            out.setdefault("solver", {})["home_pose"] = np.asarray(value, dtype=float).tolist()
-        elif name in ("towers", "platform_points", "attachment"):
-            out.setdefault("geometry", {})[name] = np.asarray(value).tolist()
+        elif name in ("home", "towers", "platform_points", "attachment"):
+            try:
+                values = np.asarray(value, dtype=float)
+            except (TypeError, ValueError, OverflowError):
+                raise ValueError(f"override {name} = {value!r}: must be an array of numbers") from None
+            if name == "home":
+                out.setdefault("solver", {})["home_pose"] = values.tolist()
+            else:
+                out.setdefault("geometry", {})[name] = values.tolist()
         else:
             raise ValueError(f"unknown override {name!r} (known: {', '.join(FAST_OVERRIDES)})")
     geometry = out.get("geometry")

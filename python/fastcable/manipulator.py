@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fastcable import _core
-from fastcable._arrays import OnError, as_rows6, check_cable, raise_errors
+from fastcable._arrays import OnError, as_rows6, check_cable, check_options, raise_errors
 from fastcable.config import fast_config, load_toml, resolve, with_overrides
 
 __all__ = ["FkResult", "IkResult", "Manipulator", "fast_model"]
@@ -133,6 +133,8 @@ class Manipulator:
     """
 
     def __init__(self, config: Mapping[str, Any], *, source: str = "config") -> None:
+        if not isinstance(config, Mapping):
+            raise ValueError(f"{source}: a configuration must be a mapping, got {type(config).__name__}")
         r = resolve(config, source)
         self.config = r.raw
         self.towers = r.towers
@@ -148,8 +150,8 @@ class Manipulator:
             a.flags.writeable = False
         try:
             self._core = _core.Model(
-                np.ascontiguousarray(self.towers),
-                np.ascontiguousarray(self.platform_points),
+                np.require(self.towers, requirements=["C", "A"]),
+                np.require(self.platform_points, requirements=["C", "A"]),
                 [int(i) for i in self.attachment],
                 self.ea.tolist(),
                 self.w.tolist(),
@@ -212,11 +214,12 @@ class Manipulator:
         ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
         """
         q, single = as_rows6(poses, "poses")
+        tol, its_max = check_options(tolerance, max_iterations)
         out = self._core.ik(
             q,
             check_cable(cable),
-            tolerance=float(tolerance),
-            max_iterations=int(max_iterations),
+            tolerance=tol,
+            max_iterations=its_max,
             raise_errors=raise_errors(on_error),
         )
         return IkResult(*(_out(a, single) for a in out))
@@ -259,13 +262,14 @@ class Manipulator:
             g = np.zeros((0, 6))
         else:
             g, _ = as_rows6(guess, "guess")
+        tol, its_max = check_options(tolerance, max_iterations)
         out = self._core.fk(
             lengths_2d,
             check_cable(cable),
             g,
             sequence=bool(sequence),
-            tolerance=float(tolerance),
-            max_iterations=int(max_iterations),
+            tolerance=tol,
+            max_iterations=its_max,
             raise_errors=raise_errors(on_error),
         )
         return FkResult(*(_out(a, single) for a in out))

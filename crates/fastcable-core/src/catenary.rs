@@ -211,7 +211,7 @@ pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
     positive("l0", l0)?;
     let cable = Cable::new(cable.ea, cable.w)?;
     let e = evaluate(forces, l0, cable);
-    if e.span.is_nan() || e.height.is_nan() {
+    if !(e.span.is_finite() && e.height.is_finite()) {
         return Err(CableError::InvalidInput {
             name: "H",
             value: forces.horizontal,
@@ -229,9 +229,10 @@ fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Ca
     let weight = cable.w * l0;
     let sag_stretch = weight * l0 / cable.ea;
     if !(weight.is_finite() && sag_stretch.is_finite() && (l0 / cable.ea).is_finite()) {
+        let (name, value) = if l0 > cable.w { ("l0", l0) } else { ("w", cable.w) };
         return Err(CableError::InvalidInput {
-            name: "w",
-            value: cable.w,
+            name,
+            value,
             reason: "the cable's weight w l0 or its stretch w l0^2 / EA overflows",
         });
     }
@@ -693,6 +694,9 @@ pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cabl
     hf * span + va * height - (0.5 * t2 / ea + tension_integral(forces, l0, cable))
 }
 
+/// The most points [`profile`] makes.
+pub const MAX_PROFILE_POINTS: usize = 10_000_000;
+
 /// `n` points (x, z) of the strained profile, from A (0, 0) to B (L, h),
 /// equally spaced in unstrained arc length; x along the horizontal A -> B.
 ///
@@ -700,11 +704,11 @@ pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cabl
 /// [`CableError::InvalidInput`] as for [`shape`], or if `n < 2`.
 pub fn profile(forces: EndForces, l0: f64, cable: Cable, n: usize) -> Result<Vec<[f64; 2]>> {
     shape(forces, l0, cable)?;
-    if n < 2 {
+    if !(2..=MAX_PROFILE_POINTS).contains(&n) {
         return Err(CableError::InvalidInput {
             name: "n",
             value: n as f64,
-            reason: "a profile needs at least 2 points",
+            reason: "a profile has from 2 to 10^7 points",
         });
     }
     let mut out = Vec::with_capacity(n);
@@ -712,6 +716,13 @@ pub fn profile(forces: EndForces, l0: f64, cable: Cable, n: usize) -> Result<Vec
     for k in 1..n {
         let s = l0 * k as f64 / (n - 1) as f64;
         let e = evaluate(forces, s, cable);
+        if !(e.span.is_finite() && e.height.is_finite()) {
+            return Err(CableError::InvalidInput {
+                name: "l0",
+                value: l0,
+                reason: "the profile leaves floating point range",
+            });
+        }
         out.push([e.span, e.height]);
     }
     Ok(out)

@@ -39,6 +39,20 @@ pub enum CableError {
     Flipped {
         /// Angle between the platform normal and the vertical (rad).
         tilt: f64,
+        /// Newton iterations taken.
+        iterations: u32,
+        /// Scaled statics residual there.
+        residual: f64,
+    },
+    /// FK converged to an unstable equilibrium (a saddle of the potential
+    /// energy): a real solution of the statics, but not where the platform
+    /// hangs.
+    #[error("forward kinematics reached an unstable equilibrium after {iterations} iterations; give a guess near the intended pose")]
+    Unstable {
+        /// Newton iterations taken.
+        iterations: u32,
+        /// Scaled statics residual there.
+        residual: f64,
     },
     /// The wrench matrix or a Jacobian is singular at this configuration.
     #[error("singular configuration: {what}")]

@@ -78,8 +78,17 @@ struct FkEval {
 }
 
 fn validate_lengths(lengths: &[f64; N_CABLES]) -> Result<()> {
-    for l in lengths {
-        positive("lengths", *l)?;
+    for &l in lengths {
+        positive("lengths", l)?;
+        // Far beyond any cable, and where the cable's weight and stretch
+        // would leave floating point.
+        if l > 1e9 {
+            return Err(CableError::InvalidInput {
+                name: "lengths",
+                value: l,
+                reason: "must be below 1e9 m",
+            });
+        }
     }
     Ok(())
 }
@@ -113,8 +122,22 @@ fn evaluate_fk(
                 reason: "a platform anchor coincides with its tower point",
             });
         }
+        if !(g.chord.is_finite() && g.lever.iter().all(|v| v.is_finite())) {
+            return Err(CableError::InvalidInput {
+                name: "poses",
+                value: g.chord,
+                reason: "the pose puts a cable beyond floating point range",
+            });
+        }
         let warm = data.warm[i].map(|w| w.predict(g));
         let cf = cable_force(kind, g, lengths[i], cables_props[i], warm, &opts.cable)?;
+        if !(cf.force.iter().all(|v| v.is_finite()) && cf.jacobian.iter().all(|v| v.is_finite())) {
+            return Err(CableError::InvalidInput {
+                name: "lengths",
+                value: lengths[i],
+                reason: "the cable's force at this pose is beyond floating point range",
+            });
+        }
         let m = g.lever.cross(&cf.force);
         statics += Vector6::new(cf.force.x, cf.force.y, cf.force.z, m.x, m.y, m.z);
         cables[i] = cf;
@@ -248,14 +271,13 @@ pub fn fk(
             // line FK's pose, the natural start. Where that fails (lengths
             // whose sag the line model reads as slack) the energy descent
             // from home still finds the equilibrium, if more slowly.
-            let (seed, _) = inverse_map_seed(model, lengths);
-            catenary_first(model, kind, lengths, &seed, data, opts).or_else(|_| {
-                let long = KinematicsOptions {
-                    max_iterations: opts.max_iterations.max(200),
-                    ..*opts
-                };
-                catenary_first(model, kind, lengths, model.home(), data, &long)
-            })
+            let (seed, used, rest) = split_budget(model, lengths, opts);
+            catenary_first(model, kind, lengths, &seed, data, &rest)
+                .map(|s| FkSolution {
+                    iterations: s.iterations + used,
+                    ..s
+                })
+                .or_else(|_| catenary_first(model, kind, lengths, model.home(), data, opts))
         }
     }
 }
@@ -310,18 +332,33 @@ fn line_from_home(
     lengths: &[f64; N_CABLES],
     opts: &KinematicsOptions,
 ) -> (Pose, Result<FkSolution>) {
-    let (q, iterations) = inverse_map_seed(model, lengths);
-    let line = newton(model, CableModel::Line, lengths, &q, &mut Data::new(), opts).map(|s| FkSolution {
-        iterations: s.iterations + iterations,
+    let (q, used, rest) = split_budget(model, lengths, opts);
+    let line = newton(model, CableModel::Line, lengths, &q, &mut Data::new(), &rest).map(|s| FkSolution {
+        iterations: s.iterations + used,
         ..s
     });
     (q, line)
 }
 
+/// Runs the seed on up to half the iteration budget; returns it, the
+/// iterations it used and the options for what remains.
+fn split_budget(
+    model: &Manipulator,
+    lengths: &[f64; N_CABLES],
+    opts: &KinematicsOptions,
+) -> (Pose, u32, KinematicsOptions) {
+    let (q, used) = inverse_map_seed(model, lengths, opts.max_iterations / 2);
+    let rest = KinematicsOptions {
+        max_iterations: opts.max_iterations - used,
+        ..*opts
+    };
+    (q, used, rest)
+}
+
 /// Quasi-Newton from the home pose on IK_line(q) = lengths, with signed
 /// tensions so that the map stays smooth through slackness. Returns the last
 /// iterate and the iterations.
-fn inverse_map_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> (Pose, u32) {
+fn inverse_map_seed(model: &Manipulator, lengths: &[f64; N_CABLES], budget: u32) -> (Pose, u32) {
     let mut q = *model.home();
     let mut iterations = 0;
     let cables = model.cables();
@@ -341,7 +378,7 @@ fn inverse_map_seed(model: &Manipulator, lengths: &[f64; N_CABLES]) -> (Pose, u3
         // The model's Jacobian at home, then Broyden's update: one line IK
         // per iteration.
         let mut jac = model.home_jacobian();
-        for _ in 0..40 {
+        for _ in 0..budget {
             iterations += 1;
             let dq = if positions_only {
                 let j3 = jac.fixed_columns::<3>(0);
@@ -480,7 +517,13 @@ fn newton(
             residual: ev.merit.sqrt(),
         });
     }
-    let pose = upright_pose(&ev.pose, &start)?;
+    let pose = upright_pose(&ev.pose, &start, iterations, ev.merit.sqrt())?;
+    if !is_stable(&ev.pose, &wrench_jacobian(&ev)) {
+        return Err(CableError::Unstable {
+            iterations,
+            residual: ev.merit.sqrt(),
+        });
+    }
     if kind == CableModel::Line {
         let t: Vec<f64> = ev.cables.iter().map(|c| c.tension).collect();
         check_tensions(&t)?;
@@ -494,14 +537,26 @@ fn newton(
 }
 
 /// Refuses a flipped platform; else [`canonical_pose`].
-pub(crate) fn upright_pose(q: &Pose, start: &Pose) -> Result<Pose> {
+pub(crate) fn upright_pose(q: &Pose, start: &Pose, iterations: u32, residual: f64) -> Result<Pose> {
     let r = rotation(q);
     if r[(2, 2)] <= 0.0 {
         return Err(CableError::Flipped {
             tilt: r[(2, 2)].clamp(-1.0, 1.0).acos(),
+            iterations,
+            residual,
         });
     }
     Ok(canonical_pose(q, start))
+}
+
+/// Whether an equilibrium is stable: the Hessian of the potential energy in
+/// pose coordinates, -T^T dS/dq at S = 0 (T maps pose rates to the twist),
+/// is positive definite. `jq` is dS/dq there.
+pub(crate) fn is_stable(pose: &Pose, jq: &Matrix6<f64>) -> bool {
+    let mut t = Matrix6::identity();
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(&euler_rate_matrix(pose));
+    let h = -(t.transpose() * jq);
+    ((h + h.transpose()) * 0.5).cholesky().is_some()
 }
 
 /// The same orientation with beta in [-pi/2, pi/2] and alpha, gamma within

@@ -6,11 +6,11 @@
 //! trajectory's previous pose, the line solution); [`crate::fk::fk`] falls
 //! back to its energy-descent Newton where this does not converge.
 
-use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix2, Matrix3, Matrix3x2, Matrix6, Vector2, Vector3, Vector6};
 
 use crate::catenary::{self, EndForces, Evaluation};
 use crate::error::{CableError, Result};
-use crate::fk::{pose_jacobian, upright_pose, FkSolution};
+use crate::fk::{is_stable, pose_jacobian, upright_pose, FkSolution};
 use crate::force::catenary_jacobian;
 use crate::geometry::{cable_geometry, CableGeometry};
 use crate::ik::{wrench_scales, KinematicsOptions};
@@ -85,14 +85,10 @@ pub(crate) fn coupled_newton(
     opts: &KinematicsOptions,
 ) -> Result<FkSolution> {
     let mut s = state(model, lengths, *start, forces, opts);
+    let mut last_jq = None;
     for iteration in 0..opts.max_iterations {
         if s.converged {
-            return Ok(FkSolution {
-                pose: upright_pose(&s.pose, start)?,
-                forces: s.forces,
-                iterations: iteration,
-                residual: s.merit.sqrt(),
-            });
+            return finish(model, lengths, &s, start, last_jq, iteration, opts);
         }
         // Linearised cable equations: C_i dF_i = d(L, h)_i - r_i, so
         // dF_i = C_i^-1 (P_i d(B - A)_i - r_i); the pose step solves
@@ -113,6 +109,7 @@ pub(crate) fn coupled_newton(
         }
         let jq = pose_jacobian(&s.pose, &s.geometry, &force, &jac);
         let dq = solve6(&jq, &rhs, "FK Jacobian")?;
+        last_jq = Some(jq);
         let lin = dq.fixed_rows::<3>(0).amax();
         let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
         let dq = dq / lin.max(ang).max(1.0);
@@ -151,15 +148,45 @@ pub(crate) fn coupled_newton(
         }
     }
     if s.converged {
-        return Ok(FkSolution {
-            pose: upright_pose(&s.pose, start)?,
-            forces: s.forces,
-            iterations: opts.max_iterations,
-            residual: s.merit.sqrt(),
-        });
+        return finish(model, lengths, &s, start, last_jq, opts.max_iterations, opts);
     }
     Err(CableError::NotConverged {
         iterations: opts.max_iterations,
+        residual: s.merit.sqrt(),
+    })
+}
+
+/// Checks the converged state (upright, stable) and packs the answer. The
+/// stability test uses the last Newton Jacobian, taken within the quadratic
+/// convergence region a step before: exact enough to tell a minimum of the
+/// energy from a saddle.
+fn finish(
+    model: &Manipulator,
+    lengths: &[f64; N_CABLES],
+    s: &State,
+    start: &Pose,
+    last_jq: Option<Matrix6<f64>>,
+    iterations: u32,
+    opts: &KinematicsOptions,
+) -> Result<FkSolution> {
+    let pose = upright_pose(&s.pose, start, iterations, s.merit.sqrt())?;
+    let jq = match last_jq {
+        Some(j) => j,
+        None => {
+            let k = crate::fk::stiffness(model, crate::force::CableModel::Catenary, &s.pose, lengths, opts)?;
+            -Matrix6::from_fn(|i, j| k[i][j])
+        }
+    };
+    if !is_stable(&s.pose, &jq) {
+        return Err(CableError::Unstable {
+            iterations,
+            residual: s.merit.sqrt(),
+        });
+    }
+    Ok(FkSolution {
+        pose,
+        forces: s.forces,
+        iterations,
         residual: s.merit.sqrt(),
     })
 }

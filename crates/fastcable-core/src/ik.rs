@@ -71,6 +71,15 @@ impl IkSolution {
 pub(crate) fn validate_pose(q: &Pose, name: &'static str) -> Result<()> {
     for v in q {
         finite(name, *v)?;
+        // 1000 km or a million radians: no robot's pose, and beyond them
+        // lengths and angles lose their precision.
+        if v.abs() > 1e6 {
+            return Err(CableError::InvalidInput {
+                name,
+                value: *v,
+                reason: "must be within +-1e6 (m or rad)",
+            });
+        }
     }
     Ok(())
 }

@@ -86,7 +86,8 @@ proptest! {
                 | CableError::SlackCable { .. }
                 | CableError::Singular { .. }
                 | CableError::NotConverged { .. }
-                | CableError::Flipped { .. },
+                | CableError::Flipped { .. }
+                | CableError::Unstable { .. },
             ) => {}
             Err(e) => prop_assert!(false, "undocumented error {e:?}"),
         }

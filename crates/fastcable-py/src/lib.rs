@@ -35,7 +35,7 @@ create_exception!(
 fn status_code(e: &CableError) -> i8 {
     match e {
         CableError::InvalidInput { .. } => 1,
-        CableError::NotConverged { .. } | CableError::Flipped { .. } => 2,
+        CableError::NotConverged { .. } | CableError::Flipped { .. } | CableError::Unstable { .. } => 2,
         CableError::SlackCable { .. } => 3,
         CableError::Singular { .. } => 4,
         _ => 5,
@@ -48,7 +48,9 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
     let msg = format!("{e}{at}");
     let err = match e {
         CableError::InvalidInput { .. } => PyValueError::new_err(msg),
-        CableError::NotConverged { .. } | CableError::Flipped { .. } => ConvergenceError::new_err(msg),
+        CableError::NotConverged { .. } | CableError::Flipped { .. } | CableError::Unstable { .. } => {
+            ConvergenceError::new_err(msg)
+        }
         CableError::SlackCable { .. } => SlackCableError::new_err(msg),
         CableError::Singular { .. } => SingularConfigurationError::new_err(msg),
         _ => PyRuntimeError::new_err(msg),
@@ -63,6 +65,14 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
             let _ = v.setattr("value", value);
         }
         CableError::NotConverged { iterations, residual } => {
+            let _ = v.setattr("iterations", iterations);
+            let _ = v.setattr("residual", residual);
+        }
+        // Converged, but to a state FK must not return.
+        CableError::Flipped {
+            iterations, residual, ..
+        }
+        | CableError::Unstable { iterations, residual } => {
             let _ = v.setattr("iterations", iterations);
             let _ = v.setattr("residual", residual);
         }
@@ -267,6 +277,14 @@ fn catenary_ends<'py>(
         out[2][i] = t.angle_a;
         out[3][i] = t.angle_b;
         out[4][i] = catenary::stretched_length(f, l[i], c);
+        if !(0..5).all(|k| out[k][i].is_finite()) {
+            let e = CableError::InvalidInput {
+                name: "H",
+                value: hh[i],
+                reason: "the end tensions or stretched length leave floating point range",
+            };
+            return Err(to_pyerr(py, &e, Some(i)));
+        }
     }
     let [a, b, c, d, s] = out;
     Ok((
