@@ -220,7 +220,10 @@ def catenary_profile(H: float, V_A: float, l0: float, ea: float, w: float, n: in
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 10_000_000:
         raise invalid("n", n, "must be an integer from 2 to 10^7")
-    values = [as_float_array(x, name) for x, name in ((H, "H"), (V_A, "V_A"), (l0, "l0"), (ea, "ea"), (w, "w"))]
+    values = [
+        as_float_array(x, name)
+        for x, name in ((H, "H"), (V_A, "V_A"), (l0, "l0"), (ea, "ea"), (w, "w"))
+    ]
     for v, name in zip(values, ("H", "V_A", "l0", "ea", "w"), strict=True):
         if v.shape != ():
             raise invalid(name, v.shape, "must be a scalar")

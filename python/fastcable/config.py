@@ -222,7 +222,9 @@ def with_overrides(raw: dict[str, Any], overrides: Mapping[str, Any]) -> dict[st
             try:
                 values = np.asarray(value, dtype=float)
             except (TypeError, ValueError, OverflowError):
-                raise ValueError(f"override {name} = {value!r}: must be an array of numbers") from None
+                raise ValueError(
+                    f"override {name} = {value!r}: must be an array of numbers"
+                ) from None
             if name == "home":
                 out.setdefault("solver", {})["home_pose"] = values.tolist()
             else:

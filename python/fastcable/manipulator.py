@@ -134,7 +134,9 @@ class Manipulator:
 
     def __init__(self, config: Mapping[str, Any], *, source: str = "config") -> None:
         if not isinstance(config, Mapping):
-            raise ValueError(f"{source}: a configuration must be a mapping, got {type(config).__name__}")
+            raise ValueError(
+                f"{source}: a configuration must be a mapping, got {type(config).__name__}"
+            )
         r = resolve(config, source)
         self.config = r.raw
         self.towers = r.towers
