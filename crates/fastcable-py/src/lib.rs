@@ -153,6 +153,19 @@ fn parse_model(name: &str) -> PyResult<CableModel> {
     }
 }
 
+/// One (6,) row per result, NaN where the row failed, flattened.
+fn rows_of<T>(values: &[Option<T>], f: impl Fn(&T) -> [f64; 6]) -> Vec<f64> {
+    values
+        .iter()
+        .flat_map(|v| v.as_ref().map_or([f64::NAN; 6], &f))
+        .collect()
+}
+
+/// Iterations and residual per result (0 and NaN where the row failed).
+fn report_of<T>(values: &[Option<T>], f: impl Fn(&T) -> (u32, f64)) -> (Vec<u32>, Vec<f64>) {
+    values.iter().map(|v| v.as_ref().map_or((0, f64::NAN), &f)).unzip()
+}
+
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
 type Array2<'py> = Bound<'py, PyArray2<f64>>;
 
