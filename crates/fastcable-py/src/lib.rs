@@ -429,20 +429,13 @@ impl Model {
         let model = &self.inner;
         let rows = py.detach(|| batch::ik_batch(model, kind, q, &opts));
         let (values, status) = collect(py, rows, raise_errors)?;
-        let flat = |f: &dyn Fn(&fastcable_core::IkSolution) -> [f64; 6]| -> Vec<f64> {
-            values
-                .iter()
-                .flat_map(|v| v.as_ref().map_or([f64::NAN; 6], f))
-                .collect()
-        };
-        let lengths = flat(&|s| s.lengths);
-        let hh = flat(&|s| s.forces.map(|f| f.horizontal));
-        let va = flat(&|s| s.forces.map(|f| f.vertical_a));
-        let span = flat(&|s| s.span);
-        let height = flat(&|s| s.height);
-        let chord = flat(&|s| s.chord);
-        let its = values.iter().map(|v| v.map_or(0, |s| s.iterations)).collect();
-        let res = values.iter().map(|v| v.map_or(f64::NAN, |s| s.residual)).collect();
+        let lengths = rows_of(&values, |s| s.lengths);
+        let hh = rows_of(&values, |s| s.forces.map(|f| f.horizontal));
+        let va = rows_of(&values, |s| s.forces.map(|f| f.vertical_a));
+        let span = rows_of(&values, |s| s.span);
+        let height = rows_of(&values, |s| s.height);
+        let chord = rows_of(&values, |s| s.chord);
+        let (its, res) = report_of(&values, |s| (s.iterations, s.residual));
         Ok((
             array2(py, lengths, 6)?,
             array2(py, hh, 6)?,
@@ -499,17 +492,10 @@ impl Model {
             }
         });
         let (values, status) = collect(py, rows, raise_errors)?;
-        let flat = |f: &dyn Fn(&fk::FkSolution) -> [f64; 6]| -> Vec<f64> {
-            values
-                .iter()
-                .flat_map(|v| v.as_ref().map_or([f64::NAN; 6], f))
-                .collect()
-        };
-        let poses = flat(&|s| s.pose);
-        let hh = flat(&|s| s.forces.map(|f| f.horizontal));
-        let va = flat(&|s| s.forces.map(|f| f.vertical_a));
-        let its = values.iter().map(|v| v.map_or(0, |s| s.iterations)).collect();
-        let res = values.iter().map(|v| v.map_or(f64::NAN, |s| s.residual)).collect();
+        let poses = rows_of(&values, |s| s.pose);
+        let hh = rows_of(&values, |s| s.forces.map(|f| f.horizontal));
+        let va = rows_of(&values, |s| s.forces.map(|f| f.vertical_a));
+        let (its, res) = report_of(&values, |s| (s.iterations, s.residual));
         Ok((
             array2(py, poses, 6)?,
             array2(py, hh, 6)?,
