@@ -285,7 +285,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndFo
             let f = l0 * (1.0 + t / ea) - chord - k / (t * t);
             let df = l0 / ea + 2.0 * k / (t * t * t);
             let next = t - f / df;
-            let done = (next - t).abs() <= 1e-6 * t;
+            let done = (next - t).abs() <= 1e-3 * t;
             t = if next > 0.5 * t { next } else { 0.5 * t };
             if done {
                 break;
