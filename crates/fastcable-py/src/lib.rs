@@ -87,29 +87,46 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
 
 /// Splits per-row results into values and status codes: raises for the first
 /// failed row when `raise_errors`, else leaves failed rows to the caller's NaN fill.
-fn collect<T: Copy>(
-    py: Python<'_>,
-    rows: Vec<Result<T, CableError>>,
-    raise_errors: bool,
-) -> PyResult<(Vec<Option<T>>, Vec<i8>)> {
-    let mut values = Vec::with_capacity(rows.len());
-    let mut status = Vec::with_capacity(rows.len());
+/// Per-row results split for the arrays: the values (None where a row
+/// failed), the status codes, and the solver's report (iterations, residual)
+/// of the failed rows that have one.
+struct Rows<T> {
+    values: Vec<Option<T>>,
+    status: Vec<i8>,
+    failed: Vec<(u32, f64)>,
+}
+
+fn collect<T: Copy>(py: Python<'_>, rows: Vec<Result<T, CableError>>, raise_errors: bool) -> PyResult<Rows<T>> {
+    let mut out = Rows {
+        values: Vec::with_capacity(rows.len()),
+        status: Vec::with_capacity(rows.len()),
+        failed: Vec::with_capacity(rows.len()),
+    };
     for (i, r) in rows.into_iter().enumerate() {
         match r {
             Ok(v) => {
-                values.push(Some(v));
-                status.push(0);
+                out.values.push(Some(v));
+                out.status.push(0);
+                out.failed.push((0, f64::NAN));
             }
             Err(e) => {
                 if raise_errors {
                     return Err(to_pyerr(py, &e, Some(i)));
                 }
-                values.push(None);
-                status.push(status_code(&e));
+                out.values.push(None);
+                out.status.push(status_code(&e));
+                out.failed.push(match e {
+                    CableError::NotConverged { iterations, residual }
+                    | CableError::Flipped {
+                        iterations, residual, ..
+                    }
+                    | CableError::Unstable { iterations, residual } => (iterations, residual),
+                    _ => (0, f64::NAN),
+                });
             }
         }
     }
-    Ok((values, status))
+    Ok(out)
 }
 
 fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
@@ -161,9 +178,14 @@ fn rows_of<T>(values: &[Option<T>], f: impl Fn(&T) -> [f64; 6]) -> Vec<f64> {
         .collect()
 }
 
-/// Iterations and residual per result (0 and NaN where the row failed).
-fn report_of<T>(values: &[Option<T>], f: impl Fn(&T) -> (u32, f64)) -> (Vec<u32>, Vec<f64>) {
-    values.iter().map(|v| v.as_ref().map_or((0, f64::NAN), &f)).unzip()
+/// Iterations and residual per row: the solution's, or where the row failed
+/// the solver's last report (0 and NaN for errors before any iteration).
+fn report_of<T>(rows: &Rows<T>, f: impl Fn(&T) -> (u32, f64)) -> (Vec<u32>, Vec<f64>) {
+    rows.values
+        .iter()
+        .zip(&rows.failed)
+        .map(|(v, failed)| v.as_ref().map_or(*failed, &f))
+        .unzip()
 }
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
@@ -208,14 +230,14 @@ fn catenary_forces<'py>(
         max_iterations,
     };
     let rows = py.detach(|| batch::catenary_solve_batch(s, h, l, e, ww, &opts));
-    let (values, status) = collect(py, rows, raise_errors)?;
+    let rows = collect(py, rows, raise_errors)?;
     let pick = |f: &dyn Fn(&catenary::Solution) -> f64| -> Vec<f64> {
-        values.iter().map(|v| v.as_ref().map_or(f64::NAN, f)).collect()
+        rows.values.iter().map(|v| v.as_ref().map_or(f64::NAN, f)).collect()
     };
     let hh = pick(&|v| v.forces.horizontal);
     let va = pick(&|v| v.forces.vertical_a);
-    let res = pick(&|v| v.residual);
-    let its: Vec<u32> = values.iter().map(|v| v.map_or(0, |v| v.iterations)).collect();
+    let (its, res) = report_of(&rows, |v| (v.iterations, v.residual));
+    let status = rows.status;
     Ok((
         PyArray1::from_vec(py, hh),
         PyArray1::from_vec(py, va),
@@ -246,7 +268,7 @@ fn catenary_shape<'py>(
         slice(&w, "w")?,
     );
     let rows = py.detach(|| batch::catenary_shape_batch(hh, va, l, e, ww));
-    let (values, status) = collect(py, rows, raise_errors)?;
+    let Rows { values, status, .. } = collect(py, rows, raise_errors)?;
     let span = values.iter().map(|v| v.map_or(f64::NAN, |v| v.0)).collect();
     let height = values.iter().map(|v| v.map_or(f64::NAN, |v| v.1)).collect();
     Ok((
@@ -428,14 +450,15 @@ impl Model {
         let opts = options(tolerance, max_iterations);
         let model = &self.inner;
         let rows = py.detach(|| batch::ik_batch(model, kind, q, &opts));
-        let (values, status) = collect(py, rows, raise_errors)?;
-        let lengths = rows_of(&values, |s| s.lengths);
-        let hh = rows_of(&values, |s| s.forces.map(|f| f.horizontal));
-        let va = rows_of(&values, |s| s.forces.map(|f| f.vertical_a));
-        let span = rows_of(&values, |s| s.span);
-        let height = rows_of(&values, |s| s.height);
-        let chord = rows_of(&values, |s| s.chord);
-        let (its, res) = report_of(&values, |s| (s.iterations, s.residual));
+        let rows = collect(py, rows, raise_errors)?;
+        let values = &rows.values;
+        let lengths = rows_of(values, |s| s.lengths);
+        let hh = rows_of(values, |s| s.forces.map(|f| f.horizontal));
+        let va = rows_of(values, |s| s.forces.map(|f| f.vertical_a));
+        let span = rows_of(values, |s| s.span);
+        let height = rows_of(values, |s| s.height);
+        let chord = rows_of(values, |s| s.chord);
+        let (its, res) = report_of(&rows, |s| (s.iterations, s.residual));
         Ok((
             array2(py, lengths, 6)?,
             array2(py, hh, 6)?,
@@ -445,7 +468,7 @@ impl Model {
             array2(py, chord, 6)?,
             PyArray1::from_vec(py, its),
             PyArray1::from_vec(py, res),
-            PyArray1::from_vec(py, status),
+            PyArray1::from_vec(py, rows.status),
         ))
     }
 
@@ -491,18 +514,19 @@ impl Model {
                 batch::fk_batch(model, kind, l, g, &opts)
             }
         });
-        let (values, status) = collect(py, rows, raise_errors)?;
-        let poses = rows_of(&values, |s| s.pose);
-        let hh = rows_of(&values, |s| s.forces.map(|f| f.horizontal));
-        let va = rows_of(&values, |s| s.forces.map(|f| f.vertical_a));
-        let (its, res) = report_of(&values, |s| (s.iterations, s.residual));
+        let rows = collect(py, rows, raise_errors)?;
+        let values = &rows.values;
+        let poses = rows_of(values, |s| s.pose);
+        let hh = rows_of(values, |s| s.forces.map(|f| f.horizontal));
+        let va = rows_of(values, |s| s.forces.map(|f| f.vertical_a));
+        let (its, res) = report_of(&rows, |s| (s.iterations, s.residual));
         Ok((
             array2(py, poses, 6)?,
             array2(py, hh, 6)?,
             array2(py, va, 6)?,
             PyArray1::from_vec(py, its),
             PyArray1::from_vec(py, res),
-            PyArray1::from_vec(py, status),
+            PyArray1::from_vec(py, rows.status),
         ))
     }
 
