@@ -8,6 +8,13 @@ os.environ.setdefault("PYTHONBREAKPOINT", "0")
 import fastcable as fc
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# The suite is deterministic: hypothesis draws the same examples on every run
+# (CI must not turn red at random). HYPOTHESIS_PROFILE=explore fuzzes afresh.
+settings.register_profile("deterministic", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 
 @pytest.fixture(scope="session")

@@ -47,6 +47,8 @@ _ALLOWED: dict[str, set[str]] = {
     "solver": {"home_pose"},
     "geometry": {"towers", "platform_points", "attachment"},
 }
+#: Geometry beyond 1000 km is no cable robot (and its forces leave floating point).
+MAX_COORDINATE_M = 1e6
 #: Keyword overrides accepted by :func:`fastcable.fast_model`.
 FAST_OVERRIDES = (*_SCALARS, "home", "towers", "platform_points", "attachment")
 
@@ -108,9 +110,9 @@ class ResolvedConfig:
         )
         geometry = raw.get("geometry")
         if geometry is None:
-            ra = get("platform", "radius_m", positive=True)
-            rb = get("towers", "radius_m", positive=True)
-            hb = get("towers", "height_m")
+            ra = self._within(get("platform", "radius_m", positive=True), "platform.radius_m")
+            rb = self._within(get("towers", "radius_m", positive=True), "towers.radius_m")
+            hb = self._within(get("towers", "height_m"), "towers.height_m")
             i = np.arange(6)
             self.towers = np.stack(
                 [rb * np.cos(i * np.pi / 3), rb * np.sin(i * np.pi / 3), np.full(6, hb)], axis=1
@@ -122,6 +124,9 @@ class ResolvedConfig:
         else:
             self.towers = self._array("geometry", "towers", (6, 3))
             self.platform_points = self._array("geometry", "platform_points", (-1, 3))
+            for name, a in (("towers", self.towers), ("platform_points", self.platform_points)):
+                if np.any(np.abs(a) > MAX_COORDINATE_M):
+                    self._fail(f"geometry.{name}", a.tolist(), "coordinates must be within +-1e6 m")
             att = self._array("geometry", "attachment", (6,))
             if (
                 np.any(att != np.round(att))
@@ -132,6 +137,11 @@ class ResolvedConfig:
                     "geometry.attachment", att.tolist(), "must be indices of platform_points"
                 )
             self.attachment = att.astype(np.int64)
+
+    def _within(self, x: float, field: str) -> float:
+        if abs(x) > MAX_COORDINATE_M:
+            self._fail(field, x, "must be within +-1e6 m")
+        return x
 
     def _fail(self, field: str, value: object, why: str) -> None:
         raise ValueError(f"{self.source}: field {field} = {value!r}: {why}")

@@ -291,7 +291,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndFo
                 break;
             }
         }
-        let hf = t * span / chord;
+        let hf = t * (span / chord);
         // The mid-length vertical force V_m closes the height equation
         // h = l0 V_m (2 / (T_A + T_B) + 1 / EA) for this H: two fixed-point
         // passes from the chord's direction.

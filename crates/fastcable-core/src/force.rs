@@ -68,8 +68,8 @@ pub fn cable_force(
                 force: u * t,
                 jacobian,
                 ends: EndForces {
-                    horizontal: t * g.span / g.chord,
-                    vertical_a: t * g.height / g.chord,
+                    horizontal: t * (g.span / g.chord),
+                    vertical_a: t * (g.height / g.chord),
                 },
                 gain: nalgebra::Matrix2::zeros(),
                 tension: signed,

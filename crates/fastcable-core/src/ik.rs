@@ -90,8 +90,19 @@ fn solution_from(
     forces: [EndForces; N_CABLES],
     iterations: u32,
     residual: f64,
-) -> IkSolution {
-    IkSolution {
+) -> Result<IkSolution> {
+    let finite = lengths.iter().all(|l| l.is_finite())
+        && forces
+            .iter()
+            .all(|f| f.horizontal.is_finite() && f.vertical_a.is_finite());
+    if !finite {
+        return Err(CableError::InvalidInput {
+            name: "poses",
+            value: geometry[0].chord,
+            reason: "the model's forces at this pose are beyond floating point range",
+        });
+    }
+    Ok(IkSolution {
         lengths,
         forces,
         span: geometry.map(|g| g.span),
@@ -99,7 +110,7 @@ fn solution_from(
         chord: geometry.map(|g| g.chord),
         iterations,
         residual,
-    }
+    })
 }
 
 /// IK with the straight elastic line model (eqs. 13-17 and 21).
@@ -117,11 +128,11 @@ pub fn ik_line(model: &Manipulator, q: &Pose) -> Result<IkSolution> {
     let forces = std::array::from_fn(|i| {
         let g = &geometry[i];
         EndForces {
-            horizontal: t[i] * g.span / g.chord,
-            vertical_a: t[i] * g.height / g.chord,
+            horizontal: t[i] * (g.span / g.chord),
+            vertical_a: t[i] * (g.height / g.chord),
         }
     });
-    Ok(solution_from(&geometry, lengths, forces, 0, 0.0))
+    solution_from(&geometry, lengths, forces, 0, 0.0)
 }
 
 /// The 6x2 map from a cable's (H, V_A) to its wrench on the platform.
@@ -235,8 +246,8 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
         forces: std::array::from_fn(|i| {
             let g = &geometry[i];
             EndForces {
-                horizontal: t[i] * g.span / g.chord,
-                vertical_a: t[i] * g.height / g.chord,
+                horizontal: t[i] * (g.span / g.chord),
+                vertical_a: t[i] * (g.height / g.chord),
             }
         }),
         lengths: std::array::from_fn(|i| line::line_unstrained_length(geometry[i].chord, t[i], cables[i].ea)),
@@ -256,7 +267,7 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
             return above_ground(
                 model,
                 q,
-                solution_from(&geometry, s.lengths, s.forces, iteration, ev.merit.sqrt()),
+                solution_from(&geometry, s.lengths, s.forces, iteration, ev.merit.sqrt())?,
             );
         }
         // Newton: dF_i = -C_i^-1 (r_i + g_i dl0_i); sum_i W_i dF_i = -S.
@@ -314,7 +325,7 @@ pub fn ik_catenary(model: &Manipulator, q: &Pose, opts: &KinematicsOptions) -> R
         return above_ground(
             model,
             q,
-            solution_from(&geometry, s.lengths, s.forces, opts.max_iterations, ev.merit.sqrt()),
+            solution_from(&geometry, s.lengths, s.forces, opts.max_iterations, ev.merit.sqrt())?,
         );
     }
     // Newton stalls with some H driven towards zero where the statics want

@@ -73,11 +73,21 @@ impl Manipulator {
         gravity: f64,
         home: Pose,
     ) -> Result<Self> {
-        for t in towers.iter().flatten() {
-            crate::error::finite("towers", *t)?;
-        }
-        for p in platform_points.iter().flatten() {
-            crate::error::finite("platform_points", *p)?;
+        for (name, values) in [
+            ("towers", towers.as_flattened()),
+            ("platform_points", platform_points.as_flattened()),
+        ] {
+            for &v in values {
+                crate::error::finite(name, v)?;
+                // 1000 km: no cable robot, and beyond it forces leave floating point.
+                if v.abs() > 1e6 {
+                    return Err(CableError::InvalidInput {
+                        name,
+                        value: v,
+                        reason: "coordinates must be within +-1e6 m",
+                    });
+                }
+            }
         }
         if platform_points.is_empty() {
             return Err(CableError::InvalidInput {
