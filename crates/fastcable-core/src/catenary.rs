@@ -156,6 +156,34 @@ fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, ratio: f
     }
 }
 
+/// [`asinh_difference_over_w`] with one division instead of two on the
+/// solver's critical path, where no intermediate can overflow or underflow:
+/// ln(1 + t) / w with t = w l0 (T_A + T_B + V_A + V_B) / ((T_A + T_B)(V_A + T_A))
+/// for V_A >= 0, and its mirror image for V_B <= 0.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn fast_asinh_difference_over_w(
+    va: f64,
+    vb: f64,
+    ta: f64,
+    tb: f64,
+    tsum: f64,
+    vsum: f64,
+    l0: f64,
+    w: f64,
+) -> Option<f64> {
+    let (num, den) = if va >= 0.0 {
+        (tsum + vsum, tsum * (va + ta))
+    } else if vb <= 0.0 {
+        (tsum - vsum, tsum * (tb - vb))
+    } else {
+        return None;
+    };
+    let t = w * l0 * num / den;
+    let inv_w = 1.0 / w;
+    (den < 1e300 && (1e-8..1e300).contains(&t) && inv_w < f64::INFINITY).then(|| t.ln_1p() * inv_w)
+}
+
 /// Evaluates the end-point map (H, V_A, l0) -> (L, h) with its derivatives.
 ///
 /// Inputs are not validated: the solvers call it in their inner loops. H must
@@ -175,7 +203,8 @@ pub fn evaluate(forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
     let ratio = vsum / tsum;
     let inv_ea = 1.0 / ea;
     let inv_tatb = 1.0 / (ta * tb);
-    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, ratio, l0, w);
+    let ax = fast_asinh_difference_over_w(va, vb, ta, tb, tsum, vsum, l0, w)
+        .unwrap_or_else(|| asinh_difference_over_w(hf, va, vb, ta, tb, ratio, l0, w));
     let xc = if hf > 0.0 { hf * ax } else { 0.0 };
     let lin = l0 * inv_ea;
     let span = hf * lin + xc;
@@ -222,6 +251,21 @@ pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
 }
 
 fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Cable> {
+    // One branch for the valid case (NaN fails every comparison), the
+    // checks that name the culprit only when it fails.
+    let Cable { ea, w } = cable;
+    let bounded = |x: f64| x > 0.0 && x < f64::INFINITY;
+    if bounded(l0)
+        && bounded(ea)
+        && bounded(w)
+        && (bounded(span) || (span == 0.0 && height != 0.0))
+        && height.abs() < f64::INFINITY
+        && w * l0 < f64::INFINITY
+        && w * l0 * l0 / ea < f64::INFINITY
+        && l0 / ea < f64::INFINITY
+    {
+        return Ok(cable);
+    }
     non_negative("span", span)?;
     finite("height", height)?;
     positive("l0", l0)?;
@@ -268,43 +312,145 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
 }
 
 /// Newton's first starting point: the elastic parabola, for taut and
-/// slightly sagging cables (the FAST case).
-fn parabola_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndForces> {
-    let chord = norm2(span, height);
+/// slightly sagging cables (the FAST case), refined by
+/// [`catenary_refinement`] where its series apply.
+///
+/// The stretched length l0 (1 + T/EA) equals the chord plus the sag's excess
+/// length w^2 L^2 chord / (24 T^2), T the chord tension. With a = l0 / EA,
+/// b = l0 - chord and k = w^2 L^2 chord / 24 that is the cubic
+/// P(T) = T^2 (a T + b) - k = 0 of [`parabola_tension`].
+fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> Option<EndForces> {
     let Cable { ea, w } = cable;
-    // Elastic parabola: the stretched length l0 (1 + T/EA) equals the chord
-    // plus the sag's excess length w^2 L^2 chord / (24 T^2), T the chord
-    // tension. The left side minus the right increases with T: Newton on T
-    // from above the root converges monotonically.
-    {
-        let k = w * w * span * span * chord / 24.0;
-        let t_stretch = ea * (chord / l0 - 1.0);
-        let t_sag = if l0 > chord { (k / (l0 - chord)).sqrt() } else { 0.0 };
-        let mut t = t_stretch.max(t_sag).max(f64::MIN_POSITIVE.sqrt());
-        for _ in 0..12 {
-            let f = l0 * (1.0 + t / ea) - chord - k / (t * t);
-            let df = l0 / ea + 2.0 * k / (t * t * t);
-            let next = t - f / df;
-            let done = (next - t).abs() <= 1e-3 * t;
-            t = if next > 0.5 * t { next } else { 0.5 * t };
-            if done {
-                break;
-            }
+    let inv_ea = 1.0 / ea;
+    let t = parabola_tension(l0 * inv_ea, l0 - chord, w * w * span * span * chord / 24.0);
+    if let Some(forces) = catenary_refinement(span, height, l0, chord, cable, t) {
+        return Some(forces);
+    }
+    let hf = t * (span / chord);
+    // The mid-length vertical force V_m closes the height equation
+    // h = l0 V_m (2 / (T_A + T_B) + 1 / EA) for this H: two fixed-point
+    // passes from the chord's direction.
+    let half = 0.5 * w * l0;
+    let mut vm = t * (height / chord);
+    for _ in 0..2 {
+        let tsum = norm2(hf, vm - half) + norm2(hf, vm + half);
+        vm = height * tsum / (l0 * (2.0 + tsum * inv_ea));
+    }
+    (t.is_finite() && t > 0.0 && vm.is_finite()).then_some(EndForces {
+        horizontal: hf,
+        vertical_a: vm - half,
+    })
+}
+
+/// The parabola's chord tension `t` refined on the inextensible catenary
+/// stretched uniformly by the mean tension. On FAST's working cables that
+/// leaves a residual near 5e-8 of the chord, some 250x below the parabola's,
+/// and one Newton step then closes the Irvine equations to about 1e-14.
+///
+/// An inextensible catenary of length l and weight w' per metre over (L, h)
+/// satisfies, with H = t L / chord and e = w' L / (2 H),
+///
+/// ```text
+/// l^2 - h^2 = L^2 (sinh(e) / e)^2,   V_m = (h H / L) e coth(e),
+/// ```
+///
+/// V_m the vertical force at mid-length. Here l = l0 (1 + T_mean / EA) and
+/// w' = w l0 / l; both sides are series in u = e^2 (the coth series
+/// converges for e < pi), kept to u^3, used for u <= 1. One Newton step on
+/// the length equation refines `t` (the correction factors are frozen at
+/// the parabola's root, where they vary by O(u) of a small step).
+/// `None` where the series do not apply; the caller keeps the parabola.
+fn catenary_refinement(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, t: f64) -> Option<EndForces> {
+    let Cable { ea, w } = cable;
+    let a = l0 / ea;
+    let weight = w * l0;
+    let inv_chord = 1.0 / chord;
+    let inv_t = 1.0 / t;
+    // e = w' L / (2 H) with H = t L / chord
+    let e = weight * chord / (2.0 * t * (l0 + a * t));
+    let u = e * e;
+    if !(u <= 1.0 && t > 0.0 && t < f64::INFINITY) {
+        return None;
+    }
+    // e coth(e) = 1 + u/3 - u^2/45 + 2 u^3/945 - ...
+    let e_coth_e = |u: f64| 1.0 + u * (1.0 / 3.0 + u * (-1.0 / 45.0 + u * (2.0 / 945.0)));
+    let hf = t * span * inv_chord;
+    let vm = height * t * inv_chord * e_coth_e(u);
+    // The mean tension over the length: T_m + w^2 l0^2 H^2 / (24 T_m^3).
+    let tm2 = hf * hf + vm * vm;
+    let t_mean = tm2.sqrt() * (1.0 + weight * weight * hf * hf / (24.0 * tm2 * tm2));
+    // (sinh(e) / e)^2 - 1 = u Q(u), Q = 1/3 + 2u/45 + u^2/315 + 2u^3/14175.
+    let q = 1.0 / 3.0 + u * (2.0 / 45.0 + u * (1.0 / 315.0 + u * (2.0 / 14175.0)));
+    let dq = 2.0 / 45.0 + u * (2.0 / 315.0 + u * (6.0 / 14175.0));
+    // Phi(T) = d (2 chord + d) - L^2 u Q(u) with the excess d = l - chord =
+    // l0 - chord + a t_mean T / t and u = u(t) (t / T)^2; Phi increases with T.
+    let excess = l0 - chord + a * t_mean;
+    let l2 = span * span;
+    let phi = excess * (2.0 * chord + excess) - l2 * u * q;
+    let dphi = (2.0 * (chord + excess) * a * t_mean + l2 * 2.0 * u * (q + u * dq)) * inv_t;
+    let step = phi / dphi;
+    // NaN fails the test too.
+    if step.abs().partial_cmp(&(0.1 * t)) != Some(std::cmp::Ordering::Less) {
+        return None;
+    }
+    let t1 = t - step;
+    // u (t / t1)^2 to first order in the small step
+    let u1 = u * (1.0 + 2.0 * step * inv_t);
+    let vm1 = height * t1 * inv_chord * e_coth_e(u1);
+    let forces = EndForces {
+        horizontal: t1 * span * inv_chord,
+        vertical_a: vm1 - 0.5 * weight,
+    };
+    finite_forces(&forces).then_some(forces)
+}
+
+/// The positive root of P(T) = T^2 (a T + b) - k (a > 0, k >= 0) to a
+/// relative 2e-6, by Newton from [`cubic_start`], one division per step.
+fn parabola_tension(a: f64, b: f64, k: f64) -> f64 {
+    let mut t = cubic_start(a, b, k).max(f64::MIN_POSITIVE.sqrt());
+    for _ in 0..60 {
+        let p = t * t * (a * t + b) - k;
+        let dp = t * (3.0 * a * t + 2.0 * b);
+        let step = p / dp;
+        t = if step < t { t - step } else { 0.5 * t };
+        // Newton's error after a step of relative size s is below 2 s^2
+        // here: 1e-3 leaves 2e-6, which the catenary refinement removes.
+        if step.abs().partial_cmp(&(1e-3 * t)) != Some(std::cmp::Ordering::Greater) {
+            break;
         }
-        let hf = t * (span / chord);
-        // The mid-length vertical force V_m closes the height equation
-        // h = l0 V_m (2 / (T_A + T_B) + 1 / EA) for this H: two fixed-point
-        // passes from the chord's direction.
-        let half = 0.5 * w * l0;
-        let mut vm = t * height / chord;
-        for _ in 0..2 {
-            let tsum = norm2(hf, vm - half) + norm2(hf, vm + half);
-            vm = height / (l0 * (2.0 / tsum + 1.0 / ea));
+    }
+    t
+}
+
+/// Newton's start for the positive root of P(T) = T^2 (a T + b) - k
+/// (a > 0, k >= 0): above the root, or just below it where it is close
+/// (Newton's first step then lands above it). P is convex and increasing
+/// beyond max(0, -b / a), so Newton converges monotonically from there.
+fn cubic_start(a: f64, b: f64, k: f64) -> f64 {
+    if b > 0.0 {
+        // Sag first: T_s = sqrt(k / b) bounds the root and T = T_s / s with
+        // s^3 - s = r, r = a T_s / b; s = 1 + r / (2 + 1.5 r) is the Pade
+        // form of its series 1 + r/2 - 3r^2/8 + r^3/2, below s for r <= 1.
+        let inv_b = 1.0 / b;
+        let sag = (k * inv_b).sqrt();
+        let r = a * inv_b * sag;
+        if r <= 1.0 {
+            sag * (2.0 + 1.5 * r) / (2.0 + 2.5 * r)
+        } else {
+            // b T^2 >= 0 gives T <= cbrt(k / a).
+            sag.min((k / a).cbrt())
         }
-        (t.is_finite() && t > 0.0 && vm.is_finite()).then_some(EndForces {
-            horizontal: hf,
-            vertical_a: vm - half,
-        })
+    } else {
+        // Stretch first: T = T_e (1 + x) with T_e = -b / a and
+        // x (1 + x)^2 = s = k / (a T_e^3); x = s / (1 + 2 s) to O(s^3).
+        let t_e = -b / a;
+        let s = k / (a * t_e * t_e * t_e);
+        if s <= 0.1 {
+            t_e * (1.0 + s / (1.0 + 2.0 * s))
+        } else {
+            // P(T_e + c) >= a c^3 - k = 0 at c = cbrt(k / a)
+            t_e + (k / a).cbrt()
+        }
     }
 }
 
@@ -370,7 +516,7 @@ pub fn solve(
     // corner H, V_A -> 0 (a near-vertical cable with a slack lower end),
     // where the bracketed solve takes over with the rest of the budget.
     let newton_budget = options.max_iterations.min(40);
-    let result = match newton(span, height, l0, cable, warm, tol, newton_budget) {
+    let result = match newton(span, height, l0, chord, cable, warm, tol, newton_budget) {
         Err(CableError::NotConverged { iterations, .. }) if options.max_iterations > newton_budget => {
             bracketed(span, height, l0, cable, tol, options.max_iterations - newton_budget).map(|s| Solution {
                 iterations: s.iterations + iterations,
@@ -393,36 +539,63 @@ fn finite_forces(f: &EndForces) -> bool {
     f.horizontal.is_finite() && f.vertical_a.is_finite()
 }
 
+/// Newton's starting point with its evaluation and residual.
+struct Start {
+    forces: EndForces,
+    evaluation: Evaluation,
+    residual: [f64; 2],
+    norm: f64,
+}
+
+/// The best of the warm start and the built-in guesses, each tried only if
+/// the one before is not already close (a good start needs no second opinion).
+fn start(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, warm: Option<EndForces>) -> Option<Start> {
+    let close = 1e-4 * chord;
+    let try_start = |forces: EndForces| {
+        let evaluation = evaluate(forces, l0, cable);
+        let (residual, norm) = residual_of(&evaluation, span, height);
+        norm.is_finite().then_some(Start {
+            forces,
+            evaluation,
+            residual,
+            norm,
+        })
+    };
+    let better = |best: Option<Start>, next: Option<Start>| match (best, next) {
+        (Some(b), Some(n)) => Some(if n.norm < b.norm { n } else { b }),
+        (b, n) => b.or(n),
+    };
+    let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
+    let mut best = warm.and_then(try_start);
+    if best.as_ref().is_some_and(|b| b.norm < close) {
+        return best;
+    }
+    best = better(best, parabola_guess(span, height, l0, chord, cable).and_then(try_start));
+    if best.as_ref().is_some_and(|b| b.norm < close) {
+        return best;
+    }
+    better(best, peyrot_guess(span, height, l0, cable).and_then(try_start))
+}
+
 /// Backtracking Newton on (H, V_A).
+#[allow(clippy::too_many_arguments)]
 fn newton(
     span: f64,
     height: f64,
     l0: f64,
+    chord: f64,
     cable: Cable,
     warm: Option<EndForces>,
     tol: f64,
     max_iterations: u32,
 ) -> Result<Solution> {
-    let chord = norm2(span, height);
-
-    let mut best: Option<(EndForces, Evaluation, [f64; 2], f64)> = None;
-    let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
-    // Tried in turn, each only if the one before is not already close.
-    let guesses: [&dyn Fn() -> Option<EndForces>; 3] = [&|| warm, &|| parabola_guess(span, height, l0, cable), &|| {
-        peyrot_guess(span, height, l0, cable)
-    }];
-    for guess in guesses.iter().filter_map(|g| g()) {
-        let e = evaluate(guess, l0, cable);
-        let (r, rn) = residual_of(&e, span, height);
-        if rn.is_finite() && best.as_ref().is_none_or(|b| rn < b.3) {
-            best = Some((guess, e, r, rn));
-        }
-        // A good start needs no second opinion.
-        if rn < 1e-4 * chord {
-            break;
-        }
-    }
-    let Some((mut f, mut e, mut r, mut rn)) = best else {
+    let Some(Start {
+        forces: mut f,
+        evaluation: mut e,
+        residual: mut r,
+        norm: mut rn,
+    }) = start(span, height, l0, chord, cable, warm)
+    else {
         return Err(CableError::NotConverged {
             iterations: 0,
             residual: f64::INFINITY,
@@ -726,4 +899,30 @@ pub fn profile(forces: EndForces, l0: f64, cable: Cable, n: usize) -> Result<Vec
         out.push([e.span, e.height]);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The parabola's cubic is solved in every regime: sag-dominated
+        /// (b > 0, r <= 1 and r > 1), stretch-dominated (b < 0, small and
+        /// large sag share) and b = 0, over many decades of a, b and k.
+        #[test]
+        fn parabola_tension_finds_the_root(
+            log_a in -12.0..-2.0f64, log_b in -9.0..1.0f64, log_k in -3.0..9.0f64, sign in prop::sample::select(vec![-1.0, 0.0, 1.0]),
+        ) {
+            let (a, b, k) = (10f64.powf(log_a), sign * 10f64.powf(log_b), 10f64.powf(log_k));
+            let t = parabola_tension(a, b, k);
+            prop_assert!(t > 0.0 && t >= -b / a * (1.0 - 4.0 * f64::EPSILON));
+            // P(T) = 0 to the method's 2e-6 in T, |P| <= 1e-5 T P'(T), or
+            // to the rounding of a T + b where the two cancel.
+            let p = t * t * (a * t + b) - k;
+            let dp = t * (3.0 * a * t + 2.0 * b);
+            let rounding = 4.0 * f64::EPSILON * t * t * (a * t).max(b.abs());
+            prop_assert!(p.abs() <= 1e-5 * t * dp + rounding, "a {a} b {b} k {k}: T {t} P {p}");
+        }
+    }
 }

@@ -33,6 +33,22 @@ proptest! {
         prop_assert!(s.iterations <= 10, "{} iterations", s.iterations);
     }
 
+    /// The refined guess (inextensible catenary under the mean stretch) is
+    /// close enough that one Newton step closes FAST's working cables to
+    /// the 1e-12 tolerance: the end forces span the workspace's 1st
+    /// percentile of H and up, every V_A it takes, and all cable lengths.
+    #[test]
+    fn working_cables_converge_in_one_newton_step(
+        hf in 400.0..1600.0f64, va in -50.0..650.0f64, l0 in 19.5..27.7f64,
+    ) {
+        let f = EndForces { horizontal: hf, vertical_a: va };
+        let (l, h) = shape(f, l0, FAST).unwrap();
+        let s = solve(l, h, l0, FAST, None, &opts()).unwrap();
+        prop_assert_eq!(s.iterations, 1);
+        prop_assert!((s.forces.horizontal - hf).abs() < 1e-8 * hf);
+        prop_assert!((s.forces.vertical_a - va).abs() < 1e-8 * hf);
+    }
+
     /// The compliance matrix equals central differences of the shape map.
     #[test]
     fn compliance_matches_central_differences((l, h, l0) in fast_case()) {
