@@ -142,6 +142,7 @@ fn asinh_ratio(v: f64, hf: f64) -> f64 {
 /// cable (a folded vertical cable, infinitely soft sideways).
 /// `ratio` is (V_A + V_B) / (T_A + T_B).
 #[allow(clippy::too_many_arguments)]
+#[cold]
 fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, ratio: f64, l0: f64, w: f64) -> f64 {
     if va >= 0.0 {
         // asinh(a) - asinh(b) = ln((V_B + T_B) / (V_A + T_A)) = ln1p(w c)
@@ -156,32 +157,38 @@ fn asinh_difference_over_w(hf: f64, va: f64, vb: f64, ta: f64, tb: f64, ratio: f
     }
 }
 
-/// [`asinh_difference_over_w`] with one division instead of two on the
-/// solver's critical path, where no intermediate can overflow or underflow:
-/// ln(1 + t) / w with t = w l0 (T_A + T_B + V_A + V_B) / ((T_A + T_B)(V_A + T_A))
-/// for V_A >= 0, and its mirror image for V_B <= 0.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn fast_asinh_difference_over_w(
-    va: f64,
-    vb: f64,
-    ta: f64,
-    tb: f64,
-    tsum: f64,
-    vsum: f64,
-    l0: f64,
-    w: f64,
-) -> Option<f64> {
-    let (num, den) = if va >= 0.0 {
-        (tsum + vsum, tsum * (va + ta))
-    } else if vb <= 0.0 {
-        (tsum - vsum, tsum * (tb - vb))
-    } else {
-        return None;
+/// ln(1 + t) of the solver's fast path, kept so that a nearby point can
+/// reuse it: ln(1 + t') = ln(1 + t) + ln1p((t' - t) / (1 + t)).
+#[derive(Debug, Clone, Copy)]
+struct Log1p {
+    /// The argument; NaN where the fast path did not apply.
+    t: f64,
+    value: f64,
+    /// Which of the two mirror-image forms `t` belongs to.
+    uphill: bool,
+}
+
+impl Log1p {
+    const NONE: Self = Self {
+        t: f64::NAN,
+        value: f64::NAN,
+        uphill: false,
     };
-    let t = w * l0 * num / den;
-    let inv_w = 1.0 / w;
-    (den < 1e300 && (1e-8..1e300).contains(&t) && inv_w < f64::INFINITY).then(|| t.ln_1p() * inv_w)
+
+    /// ln(1 + t), continued from `near` where t is within 1e-4 of it
+    /// relative: the series' truncation is then below 1e-20 relative, and
+    /// a Newton trial costs a division instead of a logarithm.
+    #[inline]
+    fn new(t: f64, uphill: bool, near: Self) -> Self {
+        // NaN (no earlier point) fails the comparison.
+        let value = if near.uphill == uphill && (t - near.t).abs() <= 1e-4 * near.t {
+            let x = (t - near.t) / (1.0 + near.t);
+            near.value + x * (1.0 - x * (0.5 - x * (1.0 / 3.0 - 0.25 * x)))
+        } else {
+            t.ln_1p()
+        };
+        Self { t, value, uphill }
+    }
 }
 
 /// Evaluates the end-point map (H, V_A, l0) -> (L, h) with its derivatives.
@@ -190,42 +197,119 @@ fn fast_asinh_difference_over_w(
 /// be >= 0, `l0`, `cable.ea` and `cable.w` positive.
 #[must_use]
 pub fn evaluate(forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
-    let Cable { ea, w } = cable;
-    let hf = forces.horizontal;
-    let va = forces.vertical_a;
-    let vb = va + w * l0;
-    let ta = norm2(hf, va);
-    let tb = norm2(hf, vb);
-    let tsum = ta + tb;
-    let vsum = va + vb;
+    EndPoint::new(forces, l0, cable, Log1p::NONE).evaluation(forces, l0, cable)
+}
 
-    // Divisions dominate the cost of this kernel: share them.
-    let ratio = vsum / tsum;
-    let inv_ea = 1.0 / ea;
-    let inv_tatb = 1.0 / (ta * tb);
-    let ax = fast_asinh_difference_over_w(va, vb, ta, tb, tsum, vsum, l0, w)
-        .unwrap_or_else(|| asinh_difference_over_w(hf, va, vb, ta, tb, ratio, l0, w));
-    let xc = if hf > 0.0 { hf * ax } else { 0.0 };
-    let lin = l0 * inv_ea;
-    let span = hf * lin + xc;
-    // (T_B - T_A) / w = l0 (V_A + V_B) / (T_A + T_B)
-    let height = 0.5 * vsum * lin + l0 * ratio;
+/// The end-point map at one (H, V_A): (L, h) and the intermediates its
+/// derivatives reuse, so that a trial point Newton may not keep (or the
+/// last one, which it returns) costs no Jacobian. Kept small: the solver
+/// moves it between registers.
+#[derive(Debug, Clone, Copy)]
+struct EndPoint {
+    span: f64,
+    height: f64,
+    ta: f64,
+    tb: f64,
+    /// (V_A + V_B) / (T_A + T_B)
+    ratio: f64,
+    /// X_c / H, see [`asinh_difference_over_w`]
+    ax: f64,
+    log: Log1p,
+}
 
-    // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
-    let g = if va * vb > 0.0 {
-        hf * hf * l0 * vsum * inv_tatb / (vb * ta + va * tb)
-    } else {
-        (vb / tb - va / ta) / w
-    };
-    let k = -hf * l0 * ratio * inv_tatb;
-    let c00 = lin + ax - g;
-    let c11 = lin + g;
-    let inv_tb = if ta > 0.0 { ta * inv_tatb } else { 1.0 / tb };
-    Evaluation {
-        span,
-        height,
-        compliance: [[c00, k], [k, c11]],
-        d_length: [hf * (inv_ea + inv_tb), vb * (inv_ea + inv_tb)],
+impl EndPoint {
+    /// The map at `forces`; `near` is the logarithm of a close point (a
+    /// Newton trial's base) or [`Log1p::NONE`].
+    // Always inlined: out of line it returns through memory, which costs
+    // the one-step solve more than the kernel's arithmetic.
+    #[inline(always)]
+    fn new(forces: EndForces, l0: f64, cable: Cable, near: Log1p) -> Self {
+        let Cable { ea, w } = cable;
+        let hf = forces.horizontal;
+        let va = forces.vertical_a;
+        let vb = va + w * l0;
+        let ta = norm2(hf, va);
+        let tb = norm2(hf, vb);
+        let tsum = ta + tb;
+        let vsum = va + vb;
+        let ratio = vsum / tsum;
+        let lin = l0 / ea;
+
+        // ln(1 + t) / w with t = w l0 (T_A + T_B + V_A + V_B) / ((T_A + T_B)(V_A + T_A))
+        // for V_A >= 0, its mirror image for V_B <= 0: one division on the
+        // critical path where nothing can overflow, the careful
+        // `asinh_difference_over_w` elsewhere.
+        let uphill = va >= 0.0;
+        let (num, den) = if uphill {
+            (tsum + vsum, tsum * (va + ta))
+        } else {
+            (tsum - vsum, tsum * (tb - vb))
+        };
+        let t = w * l0 * num / den;
+        let inv_w = 1.0 / w;
+        let (ax, log) = if (uphill || vb <= 0.0) && den < 1e300 && (1e-8..1e300).contains(&t) && inv_w < f64::INFINITY {
+            let log = Log1p::new(t, uphill, near);
+            (log.value * inv_w, log)
+        } else {
+            (asinh_difference_over_w(hf, va, vb, ta, tb, ratio, l0, w), Log1p::NONE)
+        };
+        let xc = if hf > 0.0 { hf * ax } else { 0.0 };
+        Self {
+            span: hf * lin + xc,
+            // (T_B - T_A) / w = l0 (V_A + V_B) / (T_A + T_B)
+            height: 0.5 * vsum * lin + l0 * ratio,
+            ta,
+            tb,
+            ratio,
+            ax,
+            log,
+        }
+    }
+
+    /// The residual (L - span, h - height) and its norm.
+    #[inline]
+    fn residual(&self, span: f64, height: f64) -> ([f64; 2], f64) {
+        let r = [self.span - span, self.height - height];
+        (r, norm2(r[0], r[1]))
+    }
+
+    /// The map's value with its derivatives; `forces`, `l0` and `cable`
+    /// are those of [`EndPoint::new`].
+    #[inline]
+    fn evaluation(&self, forces: EndForces, l0: f64, cable: Cable) -> Evaluation {
+        let Self {
+            span,
+            height,
+            ta,
+            tb,
+            ratio,
+            ax,
+            ..
+        } = *self;
+        let Cable { ea, w } = cable;
+        let hf = forces.horizontal;
+        let va = forces.vertical_a;
+        let vb = va + w * l0;
+        let vsum = va + vb;
+        let inv_ea = 1.0 / ea;
+        let lin = l0 * inv_ea;
+        let inv_tatb = 1.0 / (ta * tb);
+        // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
+        let g = if va * vb > 0.0 {
+            hf * hf * l0 * vsum * inv_tatb / (vb * ta + va * tb)
+        } else {
+            (vb / tb - va / ta) / w
+        };
+        let k = -hf * l0 * ratio * inv_tatb;
+        let c00 = lin + ax - g;
+        let c11 = lin + g;
+        let inv_tb = if ta > 0.0 { ta * inv_tatb } else { 1.0 / tb };
+        Evaluation {
+            span,
+            height,
+            compliance: [[c00, k], [k, c11]],
+            d_length: [hf * (inv_ea + inv_tb), vb * (inv_ea + inv_tb)],
+        }
     }
 }
 
@@ -239,7 +323,7 @@ pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
     finite("V_A", forces.vertical_a)?;
     positive("l0", l0)?;
     let cable = Cable::new(cable.ea, cable.w)?;
-    let e = evaluate(forces, l0, cable);
+    let e = EndPoint::new(forces, l0, cable, Log1p::NONE);
     if !(e.span.is_finite() && e.height.is_finite()) {
         return Err(CableError::InvalidInput {
             name: "H",
@@ -292,6 +376,7 @@ fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Ca
 
 /// The vertical cable (L = 0) in closed form: H = 0 and the height is a
 /// continuous, increasing, piecewise-linear function of V_A.
+#[cold]
 fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
     let Cable { ea, w } = cable;
     let stretch_0 = w * l0 * l0 / (2.0 * ea);
@@ -319,6 +404,8 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
 /// length w^2 L^2 chord / (24 T^2), T the chord tension. With a = l0 / EA,
 /// b = l0 - chord and k = w^2 L^2 chord / 24 that is the cubic
 /// P(T) = T^2 (a T + b) - k = 0 of [`parabola_tension`].
+// Inlined into the one-step solve, its values stay in registers.
+#[inline(always)]
 fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> Option<EndForces> {
     let Cable { ea, w } = cable;
     let inv_ea = 1.0 / ea;
@@ -429,13 +516,15 @@ fn parabola_tension(a: f64, b: f64, k: f64) -> f64 {
 fn cubic_start(a: f64, b: f64, k: f64) -> f64 {
     if b > 0.0 {
         // Sag first: T_s = sqrt(k / b) bounds the root and T = T_s / s with
-        // s^3 - s = r, r = a T_s / b; s = 1 + r / (2 + 1.5 r) is the Pade
-        // form of its series 1 + r/2 - 3r^2/8 + r^3/2, below s for r <= 1.
+        // s^3 - s = r, r = a T_s / b. The [2/2] Pade form of s's series
+        // 1 + r/2 - 3r^2/8 + r^3/2 - 105r^4/128 lies below s for r <= 1,
+        // within 2e-4 at r = 0.43 (FAST) and 3e-3 at r = 1: one Newton
+        // step then meets the stopping test.
         let inv_b = 1.0 / b;
         let sag = (k * inv_b).sqrt();
         let r = a * inv_b * sag;
         if r <= 1.0 {
-            sag * (2.0 + 1.5 * r) / (2.0 + 2.5 * r)
+            sag * (112.0 + r * (228.0 + 59.0 * r)) / (112.0 + r * (284.0 + 131.0 * r))
         } else {
             // b T^2 >= 0 gives T <= cbrt(k / a).
             sag.min((k / a).cbrt())
@@ -455,6 +544,7 @@ fn cubic_start(a: f64, b: f64, k: f64) -> f64 {
 }
 
 /// Peyrot's estimate from the inextensible catenary, for strongly sagging cables.
+#[cold]
 fn peyrot_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndForces> {
     let chord = norm2(span, height);
     let w = cable.w;
@@ -469,11 +559,6 @@ fn peyrot_guess(span: f64, height: f64, l0: f64, cable: Cable) -> Option<EndForc
         horizontal: hf,
         vertical_a: 0.5 * w * (height / lambda.tanh() - l0),
     })
-}
-
-fn residual_of(e: &Evaluation, span: f64, height: f64) -> ([f64; 2], f64) {
-    let r = [e.span - span, e.height - height];
-    (r, norm2(r[0], r[1]))
 }
 
 /// The forward problem: end forces of a cable of unstrained length `l0`
@@ -512,6 +597,11 @@ pub fn solve(
     let chord = norm2(span, height);
     // Rounding in the end-point map is a few ulps of l0 and of the chord.
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0.max(chord);
+    if warm.is_none() && options.max_iterations >= 1 {
+        if let Some(solution) = one_step(span, height, l0, chord, cable, tol) {
+            return Ok(solution);
+        }
+    }
     // Newton converges in a handful of iterations except near the singular
     // corner H, V_A -> 0 (a near-vertical cable with a slack lower end),
     // where the bracketed solve takes over with the rest of the budget.
@@ -542,7 +632,7 @@ fn finite_forces(f: &EndForces) -> bool {
 /// Newton's starting point with its evaluation and residual.
 struct Start {
     forces: EndForces,
-    evaluation: Evaluation,
+    end_point: EndPoint,
     residual: [f64; 2],
     norm: f64,
 }
@@ -551,30 +641,73 @@ struct Start {
 /// the one before is not already close (a good start needs no second opinion).
 fn start(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, warm: Option<EndForces>) -> Option<Start> {
     let close = 1e-4 * chord;
-    let try_start = |forces: EndForces| {
-        let evaluation = evaluate(forces, l0, cable);
-        let (residual, norm) = residual_of(&evaluation, span, height);
-        norm.is_finite().then_some(Start {
-            forces,
-            evaluation,
-            residual,
-            norm,
-        })
-    };
-    let better = |best: Option<Start>, next: Option<Start>| match (best, next) {
-        (Some(b), Some(n)) => Some(if n.norm < b.norm { n } else { b }),
-        (b, n) => b.or(n),
-    };
-    let warm = warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite());
-    let mut best = warm.and_then(try_start);
-    if best.as_ref().is_some_and(|b| b.norm < close) {
-        return best;
+    let mut best: Option<Start> = None;
+    for candidate in 0..3 {
+        // Built lazily: a close start makes the later ones unnecessary.
+        let forces = match candidate {
+            0 => warm.filter(|f| f.horizontal > 0.0 && f.horizontal.is_finite() && f.vertical_a.is_finite()),
+            1 => parabola_guess(span, height, l0, chord, cable),
+            _ => peyrot_guess(span, height, l0, cable),
+        };
+        if let Some(forces) = forces {
+            let end_point = EndPoint::new(forces, l0, cable, Log1p::NONE);
+            let (residual, norm) = end_point.residual(span, height);
+            if norm.is_finite() && best.as_ref().is_none_or(|b| norm < b.norm) {
+                best = Some(Start {
+                    forces,
+                    end_point,
+                    residual,
+                    norm,
+                });
+            }
+        }
+        if best.as_ref().is_some_and(|b| b.norm < close) {
+            break;
+        }
     }
-    best = better(best, parabola_guess(span, height, l0, chord, cable).and_then(try_start));
-    if best.as_ref().is_some_and(|b| b.norm < close) {
-        return best;
+    best
+}
+
+/// The Newton step -J^-1 r, J the (symmetric) compliance; `None` where J
+/// is singular or not finite.
+#[inline]
+fn newton_direction(e: &Evaluation, r: [f64; 2]) -> Option<[f64; 2]> {
+    let [[a, b], [_, d]] = e.compliance;
+    let det = a * d - b * b;
+    (det > 0.0 && det.is_finite()).then(|| [-(d * r[0] - b * r[1]) / det, -(a * r[1] - b * r[0]) / det])
+}
+
+/// The common case in straight-line code: the refined parabola guess and
+/// one full Newton step, which close the tolerance on FAST's working cables
+/// (see [`catenary_refinement`]). `None` hands the case to [`newton`], which
+/// starts afresh with its line search and the other guesses.
+// Inlined so that `solve`'s hot path is one straight block.
+#[inline(always)]
+fn one_step(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, tol: f64) -> Option<Solution> {
+    let f0 = parabola_guess(span, height, l0, chord, cable)?;
+    let p0 = EndPoint::new(f0, l0, cable, Log1p::NONE);
+    let (r0, rn0) = p0.residual(span, height);
+    if rn0 <= tol {
+        return Some(Solution {
+            forces: f0,
+            iterations: 0,
+            residual: rn0,
+        });
     }
-    better(best, peyrot_guess(span, height, l0, cable).and_then(try_start))
+    let [dh, dv] = newton_direction(&p0.evaluation(f0, l0, cable), r0)?;
+    let f1 = EndForces {
+        horizontal: f0.horizontal + dh,
+        vertical_a: f0.vertical_a + dv,
+    };
+    if f1.horizontal.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let (_, rn1) = EndPoint::new(f1, l0, cable, p0.log).residual(span, height);
+    (rn1 <= tol).then_some(Solution {
+        forces: f1,
+        iterations: 1,
+        residual: rn1,
+    })
 }
 
 /// Backtracking Newton on (H, V_A).
@@ -591,7 +724,7 @@ fn newton(
 ) -> Result<Solution> {
     let Some(Start {
         forces: mut f,
-        evaluation: mut e,
+        end_point: mut p,
         residual: mut r,
         norm: mut rn,
     }) = start(span, height, l0, chord, cable, warm)
@@ -610,13 +743,10 @@ fn newton(
                 residual: rn,
             });
         }
-        let [[a, b], [_, d]] = e.compliance;
-        let det = a * d - b * b;
-        if !(det > 0.0 && det.is_finite()) {
+        // Derivatives only where a step is taken: the last point needs none.
+        let Some([dh, dv]) = newton_direction(&p.evaluation(f, l0, cable), r) else {
             break;
-        }
-        let dh = -(d * r[0] - b * r[1]) / det;
-        let dv = -(a * r[1] - b * r[0]) / det;
+        };
         // Keep H > 0: never let one step cut it by more than 10x.
         let mut alpha = if f.horizontal + dh < 0.1 * f.horizontal {
             0.9 * f.horizontal / -dh
@@ -629,11 +759,11 @@ fn newton(
                 horizontal: f.horizontal + alpha * dh,
                 vertical_a: f.vertical_a + alpha * dv,
             };
-            let et = evaluate(trial, l0, cable);
-            let (rt, rtn) = residual_of(&et, span, height);
+            let pt = EndPoint::new(trial, l0, cable, p.log);
+            let (rt, rtn) = pt.residual(span, height);
             if rtn.is_finite() && rtn < (1.0 - 1e-4 * alpha) * rn {
                 f = trial;
-                e = et;
+                p = pt;
                 r = rt;
                 rn = rtn;
                 accepted = true;
@@ -673,6 +803,7 @@ fn newton(
 /// safeguarded Newton inside a bracket. Slower than [`newton`] but
 /// convergent wherever a solution exists, because h(H, V_A) increases with
 /// V_A and, along the curve that closes the height, L increases with H.
+#[cold]
 fn bracketed(span: f64, height: f64, l0: f64, cable: Cable, tol: f64, max_iterations: u32) -> Result<Solution> {
     let tol_z = 0.25 * tol;
     // V_A closing the height at a given H: Z increases with V_A.
@@ -888,7 +1019,7 @@ pub fn profile(forces: EndForces, l0: f64, cable: Cable, n: usize) -> Result<Vec
     out.push([0.0, 0.0]);
     for k in 1..n {
         let s = l0 * k as f64 / (n - 1) as f64;
-        let e = evaluate(forces, s, cable);
+        let e = EndPoint::new(forces, s, cable, Log1p::NONE);
         if !(e.span.is_finite() && e.height.is_finite()) {
             return Err(CableError::InvalidInput {
                 name: "l0",
@@ -923,6 +1054,57 @@ mod tests {
             let dp = t * (3.0 * a * t + 2.0 * b);
             let rounding = 4.0 * f64::EPSILON * t * t * (a * t).max(b.abs());
             prop_assert!(p.abs() <= 1e-5 * t * dp + rounding, "a {a} b {b} k {k}: T {t} P {p}");
+        }
+
+        /// The logarithm continued from a nearby point is ln_1p's to a few
+        /// ulps, on both sides of the point and over many decades of t.
+        #[test]
+        fn continued_logarithm_matches_ln_1p(log_t in -8.0..6.0f64, rel in -1e-4..1e-4f64) {
+            let t0 = 10f64.powf(log_t);
+            let t = t0 * (1.0 + rel);
+            let near = Log1p::new(t0, true, Log1p::NONE);
+            let continued = Log1p::new(t, true, near).value;
+            let direct = t.ln_1p();
+            prop_assert!((continued - direct).abs() <= 4.0 * f64::EPSILON * direct, "t0 {t0} t {t}: {continued} vs {direct}");
+            // The other mirror form, or a point too far, is not continued.
+            prop_assert_eq!(Log1p::new(t, false, near).value, direct);
+            prop_assert_eq!(Log1p::new(t0 * 1.01, true, near).value, (t0 * 1.01).ln_1p());
+        }
+    }
+
+    /// A Newton trial evaluated from its base agrees with a fresh evaluation.
+    #[test]
+    fn trial_from_a_base_matches_a_fresh_evaluation() {
+        let cable = Cable {
+            ea: 8.0425e6,
+            w: 0.5145 * 9.81,
+        };
+        for (hf, va) in [(855.2, 364.96), (900.0, -20.0), (700.0, -190.0), (1200.0, 5.0)] {
+            let base_forces = EndForces {
+                horizontal: hf,
+                vertical_a: va,
+            };
+            let base = EndPoint::new(base_forces, 21.805, cable, Log1p::NONE);
+            let trial = EndForces {
+                horizontal: hf * (1.0 + 3e-7),
+                vertical_a: va - 2e-5,
+            };
+            let continued = EndPoint::new(trial, 21.805, cable, base.log);
+            let fresh = EndPoint::new(trial, 21.805, cable, Log1p::NONE);
+            // Both mirror forms are continued; V changing sign along the
+            // cable takes the careful form, which has nothing to continue.
+            assert_eq!(base.log.t.is_finite(), va >= 0.0 || va + cable.w * 21.805 <= 0.0);
+            if base.log.t.is_finite() {
+                assert!(
+                    (continued.log.t - base.log.t).abs() <= 1e-4 * base.log.t,
+                    "{hf} {va}: {} {}",
+                    continued.log.t,
+                    base.log.t
+                );
+            }
+            for (c, f) in [(continued.span, fresh.span), (continued.height, fresh.height)] {
+                assert!((c - f).abs() <= 4.0 * f64::EPSILON * f.abs(), "{c} vs {f}");
+            }
         }
     }
 }
