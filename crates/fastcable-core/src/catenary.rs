@@ -296,7 +296,8 @@ impl EndPoint {
         let inv_tatb = 1.0 / (ta * tb);
         // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
         let g = if va * vb > 0.0 {
-            hf * hf * l0 * vsum * inv_tatb / (vb * ta + va * tb)
+            // divided before the product, so the two divisions run side by side
+            hf * hf * l0 * vsum / (vb * ta + va * tb) * inv_tatb
         } else {
             (vb / tb - va / ta) / w
         };
@@ -409,7 +410,17 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
 fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> Option<EndForces> {
     let Cable { ea, w } = cable;
     let inv_ea = 1.0 / ea;
-    let t = parabola_tension(l0 * inv_ea, l0 - chord, w * w * span * span * chord / 24.0);
+    let (a, b, k) = (l0 * inv_ea, l0 - chord, w * w * span * span * chord / 24.0);
+    // The refinement's Newton step absorbs the start's error with its own
+    // (both near 1e-3 of T on FAST's cables), so the cubic is solved only
+    // where the series do not apply.
+    let (start, close) = cubic_start(a, b, k);
+    if close {
+        if let Some(forces) = catenary_refinement(span, height, l0, chord, cable, start) {
+            return Some(forces);
+        }
+    }
+    let t = parabola_tension(a, b, k);
     if let Some(forces) = catenary_refinement(span, height, l0, chord, cable, t) {
         return Some(forces);
     }
@@ -429,7 +440,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> 
     })
 }
 
-/// The parabola's chord tension `t` refined on the inextensible catenary
+/// The parabola's chord tension `t` (or its start) refined on the inextensible catenary
 /// stretched uniformly by the mean tension. On FAST's working cables that
 /// leaves a residual near 5e-8 of the chord, some 250x below the parabola's,
 /// and one Newton step then closes the Irvine equations to about 1e-14.
@@ -445,7 +456,7 @@ fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> 
 /// w' = w l0 / l; both sides are series in u = e^2 (the coth series
 /// converges for e < pi), kept to u^3, used for u <= 1. One Newton step on
 /// the length equation refines `t` (the correction factors are frozen at
-/// the parabola's root, where they vary by O(u) of a small step).
+/// `t`, where they vary by O(u) of a small step).
 /// `None` where the series do not apply; the caller keeps the parabola.
 fn catenary_refinement(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, t: f64) -> Option<EndForces> {
     let Cable { ea, w } = cable;
@@ -481,9 +492,10 @@ fn catenary_refinement(span: f64, height: f64, l0: f64, chord: f64, cable: Cable
         return None;
     }
     let t1 = t - step;
-    // u (t / t1)^2 to first order in the small step
-    let u1 = u * (1.0 + 2.0 * step * inv_t);
-    let vm1 = height * t1 * inv_chord * e_coth_e(u1);
+    // e coth(e) at u (t / t1)^2, to first order in the small step: its
+    // second-order term is below 1e-10 of V_m for u <= 1, |step| < 0.1 t.
+    let d_e_coth_e = 1.0 / 3.0 + u * (-2.0 / 45.0 + u * (6.0 / 945.0));
+    let vm1 = height * inv_chord * t1 * (e_coth_e(u) + d_e_coth_e * 2.0 * u * inv_t * step);
     let forces = EndForces {
         horizontal: t1 * span * inv_chord,
         vertical_a: vm1 - 0.5 * weight,
@@ -494,7 +506,7 @@ fn catenary_refinement(span: f64, height: f64, l0: f64, chord: f64, cable: Cable
 /// The positive root of P(T) = T^2 (a T + b) - k (a > 0, k >= 0) to a
 /// relative 2e-6, by Newton from [`cubic_start`], one division per step.
 fn parabola_tension(a: f64, b: f64, k: f64) -> f64 {
-    let mut t = cubic_start(a, b, k).max(f64::MIN_POSITIVE.sqrt());
+    let mut t = cubic_start(a, b, k).0.max(f64::MIN_POSITIVE.sqrt());
     for _ in 0..60 {
         let p = t * t * (a * t + b) - k;
         let dp = t * (3.0 * a * t + 2.0 * b);
@@ -513,7 +525,9 @@ fn parabola_tension(a: f64, b: f64, k: f64) -> f64 {
 /// (a > 0, k >= 0): above the root, or just below it where it is close
 /// (Newton's first step then lands above it). P is convex and increasing
 /// beyond max(0, -b / a), so Newton converges monotonically from there.
-fn cubic_start(a: f64, b: f64, k: f64) -> f64 {
+/// The flag tells whether the start is one of the two series forms, within
+/// 3e-3 of the root, rather than a bound.
+fn cubic_start(a: f64, b: f64, k: f64) -> (f64, bool) {
     if b > 0.0 {
         // Sag first: T_s = sqrt(k / b) bounds the root and T = T_s / s with
         // s^3 - s = r, r = a T_s / b. The [2/2] Pade form of s's series
@@ -524,21 +538,29 @@ fn cubic_start(a: f64, b: f64, k: f64) -> f64 {
         let sag = (k * inv_b).sqrt();
         let r = a * inv_b * sag;
         if r <= 1.0 {
-            sag * (112.0 + r * (228.0 + 59.0 * r)) / (112.0 + r * (284.0 + 131.0 * r))
+            (
+                sag * (112.0 + r * (228.0 + 59.0 * r)) / (112.0 + r * (284.0 + 131.0 * r)),
+                true,
+            )
         } else {
             // b T^2 >= 0 gives T <= cbrt(k / a).
-            sag.min((k / a).cbrt())
+            (sag.min((k / a).cbrt()), false)
         }
+    } else if b == 0.0 {
+        // a T^3 = k exactly (also for b = -0, where -b / a below is 0 and
+        // k / (a T_e^3) is -inf).
+        ((k / a).cbrt(), true)
     } else {
         // Stretch first: T = T_e (1 + x) with T_e = -b / a and
-        // x (1 + x)^2 = s = k / (a T_e^3); x = s / (1 + 2 s) to O(s^3).
+        // x (1 + x)^2 = s = k / (a T_e^3); x = s / (1 + 2 s) to O(s^3),
+        // within 3e-3 in T for s <= 0.1.
         let t_e = -b / a;
         let s = k / (a * t_e * t_e * t_e);
         if s <= 0.1 {
-            t_e * (1.0 + s / (1.0 + 2.0 * s))
+            (t_e * (1.0 + s / (1.0 + 2.0 * s)), true)
         } else {
             // P(T_e + c) >= a c^3 - k = 0 at c = cbrt(k / a)
-            t_e + (k / a).cbrt()
+            (t_e + (k / a).cbrt(), false)
         }
     }
 }
@@ -674,7 +696,8 @@ fn start(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, warm: Option
 fn newton_direction(e: &Evaluation, r: [f64; 2]) -> Option<[f64; 2]> {
     let [[a, b], [_, d]] = e.compliance;
     let det = a * d - b * b;
-    (det > 0.0 && det.is_finite()).then(|| [-(d * r[0] - b * r[1]) / det, -(a * r[1] - b * r[0]) / det])
+    let inv_det = 1.0 / det;
+    (det > 0.0 && det.is_finite()).then(|| [-(d * r[0] - b * r[1]) * inv_det, -(a * r[1] - b * r[0]) * inv_det])
 }
 
 /// The common case in straight-line code: the refined parabola guess and
@@ -1046,14 +1069,21 @@ mod tests {
             log_a in -12.0..-2.0f64, log_b in -9.0..1.0f64, log_k in -3.0..9.0f64, sign in prop::sample::select(vec![-1.0, 0.0, 1.0]),
         ) {
             let (a, b, k) = (10f64.powf(log_a), sign * 10f64.powf(log_b), 10f64.powf(log_k));
+            for b in [b, -b] {
             let t = parabola_tension(a, b, k);
-            prop_assert!(t > 0.0 && t >= -b / a * (1.0 - 4.0 * f64::EPSILON));
+            prop_assert!(t > 0.0 && t < f64::INFINITY && t >= -b / a * (1.0 - 4.0 * f64::EPSILON), "a {a} b {b} k {k}: T {t}");
             // P(T) = 0 to the method's 2e-6 in T, |P| <= 1e-5 T P'(T), or
             // to the rounding of a T + b where the two cancel.
             let p = t * t * (a * t + b) - k;
             let dp = t * (3.0 * a * t + 2.0 * b);
             let rounding = 4.0 * f64::EPSILON * t * t * (a * t).max(b.abs());
             prop_assert!(p.abs() <= 1e-5 * t * dp + rounding, "a {a} b {b} k {k}: T {t} P {p}");
+            // A start flagged close is within 3e-3 of the root.
+            let (start, close) = cubic_start(a, b, k);
+            if close {
+                prop_assert!((start - t).abs() <= 3e-3 * t, "a {a} b {b} k {k}: start {start}, root {t}");
+            }
+            }
         }
 
         /// The logarithm continued from a nearby point is ln_1p's to a few
