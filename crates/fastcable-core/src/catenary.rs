@@ -336,18 +336,19 @@ pub fn shape(forces: EndForces, l0: f64, cable: Cable) -> Result<(f64, f64)> {
 }
 
 fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Cable> {
-    // One branch for the valid case (NaN fails every comparison), the
-    // checks that name the culprit only when it fails.
+    // One branch for the valid case: `&` rather than `&&` evaluates every
+    // comparison without branching (NaN fails each). The checks that name
+    // the culprit run only when it fails.
     let Cable { ea, w } = cable;
-    let bounded = |x: f64| x > 0.0 && x < f64::INFINITY;
+    let bounded = |x: f64| (x > 0.0) & (x < f64::INFINITY);
     if bounded(l0)
-        && bounded(ea)
-        && bounded(w)
-        && (bounded(span) || (span == 0.0 && height != 0.0))
-        && height.abs() < f64::INFINITY
-        && w * l0 < f64::INFINITY
-        && w * l0 * l0 / ea < f64::INFINITY
-        && l0 / ea < f64::INFINITY
+        & bounded(ea)
+        & bounded(w)
+        & (bounded(span) | ((span == 0.0) & (height != 0.0)))
+        & (height.abs() < f64::INFINITY)
+        & (w * l0 < f64::INFINITY)
+        & (w * l0 * l0 / ea < f64::INFINITY)
+        & (l0 / ea < f64::INFINITY)
     {
         return Ok(cable);
     }
