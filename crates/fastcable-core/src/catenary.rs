@@ -620,16 +620,20 @@ pub fn solve(
     let chord = norm2(span, height);
     // Rounding in the end-point map is a few ulps of l0 and of the chord.
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0.max(chord);
-    if warm.is_none() && options.max_iterations >= 1 {
-        if let Some(solution) = one_step(span, height, l0, chord, cable, tol) {
-            return Ok(solution);
-        }
-    }
+    let (first, done) = match (warm, options.max_iterations) {
+        (None, 1..) => match one_step(span, height, l0, chord, cable, tol) {
+            FirstStep::Converged(solution) => return Ok(solution),
+            FirstStep::Continue { start, iterations } => (Some(start), iterations),
+            FirstStep::Restart => (None, 0),
+        },
+        _ => (None, 0),
+    };
     // Newton converges in a handful of iterations except near the singular
     // corner H, V_A -> 0 (a near-vertical cable with a slack lower end),
     // where the bracketed solve takes over with the rest of the budget.
     let newton_budget = options.max_iterations.min(40);
-    let result = match newton(span, height, l0, chord, cable, warm, tol, newton_budget) {
+    let start = first.or_else(|| start(span, height, l0, chord, cable, warm));
+    let result = match newton(span, height, l0, cable, start, done, tol, newton_budget) {
         Err(CableError::NotConverged { iterations, .. }) if options.max_iterations > newton_budget => {
             bracketed(span, height, l0, cable, tol, options.max_iterations - newton_budget).map(|s| Solution {
                 iterations: s.iterations + iterations,
@@ -652,6 +656,10 @@ fn finite_forces(f: &EndForces) -> bool {
     f.horizontal.is_finite() && f.vertical_a.is_finite()
 }
 
+/// A start whose residual is below this fraction of the chord needs no
+/// second opinion from the other guesses.
+const START_CLOSE: f64 = 1e-4;
+
 /// Newton's starting point with its evaluation and residual.
 struct Start {
     forces: EndForces,
@@ -663,7 +671,7 @@ struct Start {
 /// The best of the warm start and the built-in guesses, each tried only if
 /// the one before is not already close (a good start needs no second opinion).
 fn start(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, warm: Option<EndForces>) -> Option<Start> {
-    let close = 1e-4 * chord;
+    let close = START_CLOSE * chord;
     let mut best: Option<Start> = None;
     for candidate in 0..3 {
         // Built lazily: a close start makes the later ones unnecessary.
@@ -701,48 +709,108 @@ fn newton_direction(e: &Evaluation, r: [f64; 2]) -> Option<[f64; 2]> {
     (det > 0.0 && det.is_finite()).then(|| [-(d * r[0] - b * r[1]) * inv_det, -(a * r[1] - b * r[0]) * inv_det])
 }
 
+/// Where [`one_step`] leaves the solve.
+enum FirstStep {
+    Converged(Solution),
+    /// [`newton`] goes on from here, `iterations` already taken.
+    Continue {
+        start: Start,
+        iterations: u32,
+    },
+    /// The parabola guess is not close: [`start`] chooses afresh.
+    Restart,
+}
+
 /// The common case in straight-line code: the refined parabola guess and
 /// one full Newton step, which close the tolerance on FAST's working cables
-/// (see [`catenary_refinement`]). `None` hands the case to [`newton`], which
-/// starts afresh with its line search and the other guesses.
+/// (see [`catenary_refinement`]). Elsewhere it hands [`newton`] the point
+/// its first iteration would have reached: the same step, accepted on the
+/// same test as the line search's full step.
 // Inlined so that `solve`'s hot path is one straight block.
 #[inline(always)]
-fn one_step(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, tol: f64) -> Option<Solution> {
-    let f0 = parabola_guess(span, height, l0, chord, cable)?;
+fn one_step(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, tol: f64) -> FirstStep {
+    let Some(f0) = parabola_guess(span, height, l0, chord, cable) else {
+        return FirstStep::Restart;
+    };
     let p0 = EndPoint::new(f0, l0, cable, Log1p::NONE);
     let (r0, rn0) = p0.residual(span, height);
     if rn0 <= tol {
-        return Some(Solution {
+        return FirstStep::Converged(Solution {
             forces: f0,
             iterations: 0,
             residual: rn0,
         });
     }
-    let [dh, dv] = newton_direction(&p0.evaluation(f0, l0, cable), r0)?;
+    // `start`'s test for a guess that needs no second opinion; NaN fails it.
+    if rn0.partial_cmp(&(START_CLOSE * chord)) != Some(std::cmp::Ordering::Less) {
+        return FirstStep::Restart;
+    }
+    let start0 = Start {
+        forces: f0,
+        end_point: p0,
+        residual: r0,
+        norm: rn0,
+    };
+    let Some([dh, dv]) = newton_direction(&p0.evaluation(f0, l0, cable), r0) else {
+        return FirstStep::Continue {
+            start: start0,
+            iterations: 0,
+        };
+    };
     let f1 = EndForces {
         horizontal: f0.horizontal + dh,
         vertical_a: f0.vertical_a + dv,
     };
-    if f1.horizontal.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return None;
+    let p1 = EndPoint::new(f1, l0, cable, p0.log);
+    let (r1, rn1) = p1.residual(span, height);
+    if !(full_step_keeps_h(f0.horizontal, dh) && sufficient_decrease(rn1, rn0, 1.0)) {
+        return FirstStep::Continue {
+            start: start0,
+            iterations: 0,
+        };
     }
-    let (_, rn1) = EndPoint::new(f1, l0, cable, p0.log).residual(span, height);
-    (rn1 <= tol).then_some(Solution {
-        forces: f1,
+    if rn1 <= tol {
+        return FirstStep::Converged(Solution {
+            forces: f1,
+            iterations: 1,
+            residual: rn1,
+        });
+    }
+    FirstStep::Continue {
+        start: Start {
+            forces: f1,
+            end_point: p1,
+            residual: r1,
+            norm: rn1,
+        },
         iterations: 1,
-        residual: rn1,
-    })
+    }
+}
+
+/// Newton keeps H > 0: no step may cut it by more than 10x. True where
+/// the full step `dh` from `hf` does not.
+#[inline]
+fn full_step_keeps_h(hf: f64, dh: f64) -> bool {
+    hf + dh >= 0.1 * hf
+}
+
+/// The line search's (Armijo) test for a step of length `alpha`, which
+/// brings the residual norm from `rn` to `rn_trial`; NaN fails it.
+#[inline]
+fn sufficient_decrease(rn_trial: f64, rn: f64, alpha: f64) -> bool {
+    rn_trial.is_finite() && rn_trial < (1.0 - 1e-4 * alpha) * rn
 }
 
 /// Backtracking Newton on (H, V_A).
 #[allow(clippy::too_many_arguments)]
+/// `done` iterations are already behind `start`; `max_iterations` counts them.
 fn newton(
     span: f64,
     height: f64,
     l0: f64,
-    chord: f64,
     cable: Cable,
-    warm: Option<EndForces>,
+    start: Option<Start>,
+    done: u32,
     tol: f64,
     max_iterations: u32,
 ) -> Result<Solution> {
@@ -751,7 +819,7 @@ fn newton(
         end_point: mut p,
         residual: mut r,
         norm: mut rn,
-    }) = start(span, height, l0, chord, cable, warm)
+    }) = start
     else {
         return Err(CableError::NotConverged {
             iterations: 0,
@@ -759,7 +827,7 @@ fn newton(
         });
     };
 
-    for iteration in 0..max_iterations {
+    for iteration in done..max_iterations {
         if rn <= tol {
             return Ok(Solution {
                 forces: f,
@@ -771,11 +839,10 @@ fn newton(
         let Some([dh, dv]) = newton_direction(&p.evaluation(f, l0, cable), r) else {
             break;
         };
-        // Keep H > 0: never let one step cut it by more than 10x.
-        let mut alpha = if f.horizontal + dh < 0.1 * f.horizontal {
-            0.9 * f.horizontal / -dh
-        } else {
+        let mut alpha = if full_step_keeps_h(f.horizontal, dh) {
             1.0
+        } else {
+            0.9 * f.horizontal / -dh
         };
         let mut accepted = false;
         for _ in 0..40 {
@@ -785,7 +852,7 @@ fn newton(
             };
             let pt = EndPoint::new(trial, l0, cable, p.log);
             let (rt, rtn) = pt.residual(span, height);
-            if rtn.is_finite() && rtn < (1.0 - 1e-4 * alpha) * rn {
+            if sufficient_decrease(rtn, rn, alpha) {
                 f = trial;
                 p = pt;
                 r = rt;
