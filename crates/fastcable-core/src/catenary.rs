@@ -762,19 +762,24 @@ fn one_step(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, tol: f64)
         vertical_a: f0.vertical_a + dv,
     };
     let p1 = EndPoint::new(f1, l0, cable, p0.log);
-    let (r1, rn1) = p1.residual(span, height);
-    if !(full_step_keeps_h(f0.horizontal, dh) && sufficient_decrease(rn1, rn0, 1.0)) {
+    let r1 = [p1.span - span, p1.height - height];
+    // Squares keep the square root off the branch; where they overflow or
+    // underflow the general Newton decides.
+    let r1_squared = r1[0] * r1[0] + r1[1] * r1[1];
+    let keeps_h = full_step_keeps_h(f0.horizontal, dh);
+    if keeps_h && r1_squared <= tol * tol {
+        return FirstStep::Converged(Solution {
+            forces: f1,
+            iterations: 1,
+            residual: r1_squared.sqrt(),
+        });
+    }
+    let rn1 = norm2(r1[0], r1[1]);
+    if !(keeps_h && sufficient_decrease(rn1, rn0, 1.0)) {
         return FirstStep::Continue {
             start: start0,
             iterations: 0,
         };
-    }
-    if rn1 <= tol {
-        return FirstStep::Converged(Solution {
-            forces: f1,
-            iterations: 1,
-            residual: rn1,
-        });
     }
     FirstStep::Continue {
         start: Start {
