@@ -817,6 +817,8 @@ def test_convergence_error():
     )
     assert sol.status.tolist() == [0, 2] and fc.STATUS[2] == "not converged"
     assert np.isnan(sol.H[1]) and np.isfinite(sol.H[0])
+    # the failed row keeps the solver's report
+    assert sol.iterations[1] == 1 and sol.residual[1] > 1e-12 * math.hypot(19.5, 9.6)
     # and with the default bound it converges
     assert fc.catenary_solve(*HARD).iterations > 1
 

@@ -85,8 +85,6 @@ fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
     err
 }
 
-/// Splits per-row results into values and status codes: raises for the first
-/// failed row when `raise_errors`, else leaves failed rows to the caller's NaN fill.
 /// Per-row results split for the arrays: the values (None where a row
 /// failed), the status codes, and the solver's report (iterations, residual)
 /// of the failed rows that have one.
@@ -96,37 +94,62 @@ struct Rows<T> {
     failed: Vec<(u32, f64)>,
 }
 
-fn collect<T: Copy>(py: Python<'_>, rows: Vec<Result<T, CableError>>, raise_errors: bool) -> PyResult<Rows<T>> {
-    let mut out = Rows {
-        values: Vec::with_capacity(rows.len()),
-        status: Vec::with_capacity(rows.len()),
-        failed: Vec::with_capacity(rows.len()),
-    };
-    for (i, r) in rows.into_iter().enumerate() {
+/// One pass over per-row results: `row` receives each in order, and the
+/// status codes come back. Raises for the first failed row when
+/// `raise_errors`, else leaves failed rows to the caller's NaN fill.
+/// Batches of cheap rows (single cables) write their columns here directly:
+/// intermediate arrays would cost them more than the solves.
+fn each_row<T>(
+    py: Python<'_>,
+    rows: Vec<Result<T, CableError>>,
+    raise_errors: bool,
+    mut row: impl FnMut(Result<&T, &CableError>),
+) -> PyResult<Vec<i8>> {
+    let mut status = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
         match r {
             Ok(v) => {
-                out.values.push(Some(v));
-                out.status.push(0);
-                out.failed.push((0, f64::NAN));
+                row(Ok(v));
+                status.push(0);
             }
             Err(e) => {
                 if raise_errors {
-                    return Err(to_pyerr(py, &e, Some(i)));
+                    return Err(to_pyerr(py, e, Some(i)));
                 }
-                out.values.push(None);
-                out.status.push(status_code(&e));
-                out.failed.push(match e {
-                    CableError::NotConverged { iterations, residual }
-                    | CableError::Flipped {
-                        iterations, residual, ..
-                    }
-                    | CableError::Unstable { iterations, residual } => (iterations, residual),
-                    _ => (0, f64::NAN),
-                });
+                row(Err(e));
+                status.push(status_code(e));
             }
         }
     }
-    Ok(out)
+    Ok(status)
+}
+
+/// The solver's report (iterations, residual) of a failed row: 0 and NaN
+/// for errors before any iteration.
+fn failure_report(e: &CableError) -> (u32, f64) {
+    match *e {
+        CableError::NotConverged { iterations, residual }
+        | CableError::Flipped {
+            iterations, residual, ..
+        }
+        | CableError::Unstable { iterations, residual } => (iterations, residual),
+        _ => (0, f64::NAN),
+    }
+}
+
+fn collect<T: Copy>(py: Python<'_>, rows: Vec<Result<T, CableError>>, raise_errors: bool) -> PyResult<Rows<T>> {
+    let (mut values, mut failed) = (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
+    let status = each_row(py, rows, raise_errors, |r| match r {
+        Ok(v) => {
+            values.push(Some(*v));
+            failed.push((0, f64::NAN));
+        }
+        Err(e) => {
+            values.push(None);
+            failed.push(failure_report(e));
+        }
+    })?;
+    Ok(Rows { values, status, failed })
 }
 
 fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
@@ -230,14 +253,25 @@ fn catenary_forces<'py>(
         max_iterations,
     };
     let rows = py.detach(|| batch::catenary_solve_batch(s, h, l, e, ww, &opts));
-    let rows = collect(py, rows, raise_errors)?;
-    let pick = |f: &dyn Fn(&catenary::Solution) -> f64| -> Vec<f64> {
-        rows.values.iter().map(|v| v.as_ref().map_or(f64::NAN, f)).collect()
-    };
-    let hh = pick(&|v| v.forces.horizontal);
-    let va = pick(&|v| v.forces.vertical_a);
-    let (its, res) = report_of(&rows, |v| (v.iterations, v.residual));
-    let status = rows.status;
+    let n = rows.len();
+    let (mut hh, mut va) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut its, mut res) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let status = each_row(py, rows, raise_errors, |r| {
+        let (forces, (iterations, residual)) = match r {
+            Ok(v) => (v.forces, (v.iterations, v.residual)),
+            Err(e) => (
+                catenary::EndForces {
+                    horizontal: f64::NAN,
+                    vertical_a: f64::NAN,
+                },
+                failure_report(e),
+            ),
+        };
+        hh.push(forces.horizontal);
+        va.push(forces.vertical_a);
+        its.push(iterations);
+        res.push(residual);
+    })?;
     Ok((
         PyArray1::from_vec(py, hh),
         PyArray1::from_vec(py, va),
@@ -268,9 +302,12 @@ fn catenary_shape<'py>(
         slice(&w, "w")?,
     );
     let rows = py.detach(|| batch::catenary_shape_batch(hh, va, l, e, ww));
-    let Rows { values, status, .. } = collect(py, rows, raise_errors)?;
-    let span = values.iter().map(|v| v.map_or(f64::NAN, |v| v.0)).collect();
-    let height = values.iter().map(|v| v.map_or(f64::NAN, |v| v.1)).collect();
+    let (mut span, mut height) = (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
+    let status = each_row(py, rows, raise_errors, |r| {
+        let (s, h) = r.map_or((f64::NAN, f64::NAN), |v| *v);
+        span.push(s);
+        height.push(h);
+    })?;
     Ok((
         PyArray1::from_vec(py, span),
         PyArray1::from_vec(py, height),
