@@ -214,6 +214,7 @@ struct EndPoint {
     ratio: f64,
     /// X_c / H, see [`asinh_difference_over_w`]
     ax: f64,
+    inv_ea: f64,
     log: Log1p,
 }
 
@@ -233,7 +234,8 @@ impl EndPoint {
         let tsum = ta + tb;
         let vsum = va + vb;
         let ratio = vsum / tsum;
-        let lin = l0 / ea;
+        let inv_ea = 1.0 / ea;
+        let lin = l0 * inv_ea;
 
         // ln(1 + t) / w with t = w l0 (T_A + T_B + V_A + V_B) / ((T_A + T_B)(V_A + T_A))
         // for V_A >= 0, its mirror image for V_B <= 0: one division on the
@@ -262,6 +264,7 @@ impl EndPoint {
             tb,
             ratio,
             ax,
+            inv_ea,
             log,
         }
     }
@@ -284,14 +287,14 @@ impl EndPoint {
             tb,
             ratio,
             ax,
+            inv_ea,
             ..
         } = *self;
-        let Cable { ea, w } = cable;
+        let w = cable.w;
         let hf = forces.horizontal;
         let va = forces.vertical_a;
         let vb = va + w * l0;
         let vsum = va + vb;
-        let inv_ea = 1.0 / ea;
         let lin = l0 * inv_ea;
         let inv_tatb = 1.0 / (ta * tb);
         // G = (V_B/T_B - V_A/T_A) / w, in a form free of cancellation.
