@@ -444,10 +444,11 @@ fn parabola_guess(span: f64, height: f64, l0: f64, chord: f64, cable: Cable) -> 
     })
 }
 
-/// The parabola's chord tension `t` (or its start) refined on the inextensible catenary
-/// stretched uniformly by the mean tension. On FAST's working cables that
-/// leaves a residual near 5e-8 of the chord, some 250x below the parabola's,
-/// and one Newton step then closes the Irvine equations to about 1e-14.
+/// The parabola's chord tension `t` (or its series start) refined on the
+/// inextensible catenary stretched uniformly by the mean tension. On FAST's
+/// working cables that leaves a residual near 5e-8 of the chord, some 250x
+/// below the parabola's, and one Newton step then closes the Irvine
+/// equations to about 1e-14.
 ///
 /// An inextensible catenary of length l and weight w' per metre over (L, h)
 /// satisfies, with H = t L / chord and e = w' L / (2 H),
@@ -809,9 +810,9 @@ fn sufficient_decrease(rn_trial: f64, rn: f64, alpha: f64) -> bool {
     rn_trial.is_finite() && rn_trial < (1.0 - 1e-4 * alpha) * rn
 }
 
-/// Backtracking Newton on (H, V_A).
+/// Backtracking Newton on (H, V_A) from `start`, `done` iterations
+/// already behind it; `max_iterations` counts them.
 #[allow(clippy::too_many_arguments)]
-/// `done` iterations are already behind `start`; `max_iterations` counts them.
 fn newton(
     span: f64,
     height: f64,

@@ -2,10 +2,10 @@
 //! robots with heavy, elastic cables.
 //!
 //! * [`catenary`]: Irvine's elastic catenary for one cable (forward and shape
-//!   problems, end tensions, profile); [`line`]: the straight elastic line.
+//!   problems, end tensions, profile); [`line`](mod@line): the straight elastic line.
 //! * [`Manipulator`]: an immutable six-cable model (FAST's Table 1 via
 //!   [`Manipulator::fast`]); [`Data`]: per-thread scratch state.
-//! * [`ik`](ik::ik), [`fk`](fk::fk), [`stiffness`](fk::stiffness): inverse and
+//! * [`ik`](ik::ik), [`fk`](fk::fk), [`stiffness`](fk::stiffness()): inverse and
 //!   forward kinematics and the platform stiffness for either [`CableModel`].
 //! * [`batch`]: parallel batches with results independent of the thread count.
 //!
