@@ -269,10 +269,16 @@ impl EndPoint {
         }
     }
 
+    /// The residual (L - span, h - height).
+    #[inline]
+    fn offset(&self, span: f64, height: f64) -> [f64; 2] {
+        [self.span - span, self.height - height]
+    }
+
     /// The residual (L - span, h - height) and its norm.
     #[inline]
     fn residual(&self, span: f64, height: f64) -> ([f64; 2], f64) {
-        let r = [self.span - span, self.height - height];
+        let r = self.offset(span, height);
         (r, norm2(r[0], r[1]))
     }
 
@@ -766,7 +772,7 @@ fn one_step(span: f64, height: f64, l0: f64, chord: f64, cable: Cable, tol: f64)
         vertical_a: f0.vertical_a + dv,
     };
     let p1 = EndPoint::new(f1, l0, cable, p0.log);
-    let r1 = [p1.span - span, p1.height - height];
+    let r1 = p1.offset(span, height);
     // Squares keep the square root off the branch; where they overflow or
     // underflow the general Newton decides.
     let r1_squared = r1[0] * r1[0] + r1[1] * r1[1];

@@ -101,7 +101,7 @@ struct Rows<T> {
 /// intermediate arrays would cost them more than the solves.
 fn each_row<T>(
     py: Python<'_>,
-    rows: Vec<Result<T, CableError>>,
+    rows: &[Result<T, CableError>],
     raise_errors: bool,
     mut row: impl FnMut(Result<&T, &CableError>),
 ) -> PyResult<Vec<i8>> {
@@ -139,7 +139,7 @@ fn failure_report(e: &CableError) -> (u32, f64) {
 
 fn collect<T: Copy>(py: Python<'_>, rows: Vec<Result<T, CableError>>, raise_errors: bool) -> PyResult<Rows<T>> {
     let (mut values, mut failed) = (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
-    let status = each_row(py, rows, raise_errors, |r| match r {
+    let status = each_row(py, &rows, raise_errors, |r| match r {
         Ok(v) => {
             values.push(Some(*v));
             failed.push((0, f64::NAN));
@@ -256,7 +256,7 @@ fn catenary_forces<'py>(
     let n = rows.len();
     let (mut hh, mut va) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut its, mut res) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let status = each_row(py, rows, raise_errors, |r| {
+    let status = each_row(py, &rows, raise_errors, |r| {
         let (forces, (iterations, residual)) = match r {
             Ok(v) => (v.forces, (v.iterations, v.residual)),
             Err(e) => (
@@ -303,7 +303,7 @@ fn catenary_shape<'py>(
     );
     let rows = py.detach(|| batch::catenary_shape_batch(hh, va, l, e, ww));
     let (mut span, mut height) = (Vec::with_capacity(rows.len()), Vec::with_capacity(rows.len()));
-    let status = each_row(py, rows, raise_errors, |r| {
+    let status = each_row(py, &rows, raise_errors, |r| {
         let (s, h) = r.map_or((f64::NAN, f64::NAN), |v| *v);
         span.push(s);
         height.push(h);
