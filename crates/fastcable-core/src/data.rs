@@ -135,6 +135,10 @@ pub(crate) struct IkScratch {
     pub(crate) step_lower: Vec<f64>,
     pub(crate) step_upper: Vec<f64>,
     pub(crate) step_scale: Vec<f64>,
+    /// Its end-point maps at the iterate, and the free lengths with their
+    /// derivatives in (H, V_A, l0).
+    pub(crate) evals: Vec<Evaluation>,
+    pub(crate) free: Vec<(f64, [f64; 3])>,
 }
 
 impl IkState {
@@ -217,6 +221,8 @@ impl Data {
                 step_lower: vec![0.0; m],
                 step_upper: vec![0.0; m],
                 step_scale: vec![1.0; m],
+                evals: vec![Evaluation::default(); m],
+                free: vec![(0.0, [0.0, 0.0, 1.0]); m],
             },
             multipliers: None,
         }

@@ -77,10 +77,15 @@ pub fn solve(
         .chain(lower)
         .chain(upper.iter().filter(|u| u.is_finite()))
         .fold(wrench.norm(), |a, b| a.max(b.abs()));
-    // The primal point, its residual f - W T and the dual value at lambda.
-    let primal = |lambda: &Vector6<f64>, t: &mut [f64], active: &mut [Active]| -> (Vector6<f64>, f64) {
+    // The primal point, its residual f - W T, the dual value at lambda, and
+    // the rounding tolerance of that residual: relative to the size of the
+    // terms it sums, |f| + sum |W_i| |T_i|, where a free T_i = c_i + W_i^T
+    // lambda counts as max(|T_i|, |c_i|) (it may be the small difference of
+    // large terms; a clamped one is its bound).
+    let primal = |lambda: &Vector6<f64>, t: &mut [f64], active: &mut [Active]| -> (Vector6<f64>, f64, f64) {
         let mut g = *wrench;
         let mut value = lambda.dot(wrench);
+        let mut size = wrench.amax();
         for i in 0..n {
             let pull = columns[i].dot(lambda);
             let raw = preferred[i] + pull;
@@ -94,13 +99,18 @@ pub fn solve(
             t[i] = v;
             active[i] = a;
             g -= columns[i] * v;
+            size += columns[i].amax()
+                * if a == 0 {
+                    raw.abs().max(preferred[i].abs())
+                } else {
+                    v.abs()
+                };
             // Lagrangian at the box minimiser: 1/2 (v - c)^2 - lambda . W_i v
             value += 0.5 * (v - preferred[i]).powi(2) - pull * v;
         }
-        (g, value)
+        (g, value, 1e-13 * size)
     };
-    let (mut g, mut value) = primal(lambda, t, active);
-    let tol = 1e-13 * (wrench.norm() + tension_scale * scale);
+    let (mut g, mut value, mut tol) = primal(lambda, t, active);
     let mut iterations = 0;
     while g.norm() > tol {
         if iterations >= max_iterations || !value.is_finite() || lambda.norm() > 1e12 * (1.0 + tension_scale) {
@@ -133,12 +143,13 @@ pub fn solve(
         let mut accepted = false;
         for _ in 0..60 {
             let trial = *lambda + d * alpha;
-            let (tg, tv) = primal(&trial, t, active);
+            let (tg, tv, ttol) = primal(&trial, t, active);
             // The dual is concave with gradient g: ascend it.
-            if tv.is_finite() && (tv >= value + 1e-4 * alpha * slope || tg.norm() <= tol) {
+            if tv.is_finite() && (tv >= value + 1e-4 * alpha * slope || tg.norm() <= ttol) {
                 *lambda = trial;
                 g = tg;
                 value = tv;
+                tol = ttol;
                 accepted = true;
                 break;
             }
@@ -146,8 +157,8 @@ pub fn solve(
         }
         if !accepted {
             // Recompute the primal at the unchanged multipliers.
-            let (tg, _) = primal(lambda, t, active);
-            if tg.norm() <= 1e3 * tol {
+            let (tg, _, ttol) = primal(lambda, t, active);
+            if tg.norm() <= 1e3 * ttol {
                 g = tg;
                 break;
             }

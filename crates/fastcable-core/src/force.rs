@@ -191,18 +191,29 @@ pub fn catenary_map(spec: &CableSpec, f: EndForces, l0_free: f64) -> Evaluation 
 /// the free length cannot be found.
 #[must_use]
 pub fn catenary_map_total(spec: &CableSpec, f: EndForces, l0: f64) -> Evaluation {
+    catenary_map_free(spec, f, l0).0
+}
+
+/// [`catenary_map_total`] with the cable's free length and its derivatives
+/// d l0_free / d(H, V_A, l0) (`l0` and (0, 0, 1) without a pulley; NaN where
+/// the free length cannot be found).
+pub(crate) fn catenary_map_free(spec: &CableSpec, f: EndForces, l0: f64) -> (Evaluation, f64, [f64; 3]) {
     if spec.pulley_radius > 0.0 {
-        pulley::augmented_total(f, l0, spec.cable, spec.pulley_radius).map_or(
-            Evaluation {
-                span: f64::NAN,
-                height: f64::NAN,
-                compliance: [[f64::NAN; 2]; 2],
-                d_length: [f64::NAN; 2],
-            },
-            |(ev, ..)| ev,
+        pulley::augmented_total_free(f, l0, spec.cable, spec.pulley_radius).map_or(
+            (
+                Evaluation {
+                    span: f64::NAN,
+                    height: f64::NAN,
+                    compliance: [[f64::NAN; 2]; 2],
+                    d_length: [f64::NAN; 2],
+                },
+                f64::NAN,
+                [f64::NAN; 3],
+            ),
+            |(ev, _, free, rates)| (ev, free, rates),
         )
     } else {
-        catenary::evaluate(f, l0, spec.cable)
+        (catenary::evaluate(f, l0, spec.cable), l0, [0.0, 0.0, 1.0])
     }
 }
 

@@ -146,19 +146,46 @@ fn length_residual(f: EndForces, l: f64, l0_total: f64, cable: Cable, r: f64) ->
 /// # Errors
 /// [`CableError::NotConverged`] if the length equation does not close.
 pub fn free_length(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<(f64, [f64; 3])> {
-    // The wrap at the free length's first estimate starts Newton within
-    // about r w / T of the answer, relatively: it closes in two or three steps.
-    let mut l = l0_total - r * catenary_exit(f, l0_total - r * FRAC_PI_2, cable, r).wrap;
+    // The first estimate: the wrap (with its stretch) at l1 = l0_total - r pi / 2,
+    // carried to the free length by its Taylor model in l, so that Newton's
+    // first step only confirms it.
+    let first = l0_total - r * FRAC_PI_2;
+    let vb = f.vertical_a + cable.w * first;
+    let t2 = f.horizontal * f.horizontal + vb * vb;
+    let tc = t2.sqrt();
+    let stretch = 1.0 + tc / cable.ea;
+    let wrap = catenary_exit(f, first, cable, r).wrap;
+    let estimate = l0_total - r * wrap / stretch;
+    // d theta / dl = w H / T_C^2 (and its rate -2 w^2 H V_B / T_C^4),
+    // d(1 + T_C / EA) / dl = w V_B / (T_C EA)
+    let wrap_rate = cable.w * f.horizontal / t2;
+    let wrap_curvature = -2.0 * wrap_rate * cable.w * vb / t2;
+    let stretch_rate = cable.w * vb / (tc * cable.ea);
+    // The length equation on that model, by fixed-point steps (each gains
+    // the factor r d theta / dl).
+    let model = |l: f64| {
+        let dl = l - first;
+        l0_total - r * (wrap + dl * (wrap_rate + 0.5 * wrap_curvature * dl)) / (stretch + stretch_rate * dl)
+    };
+    let mut l = model(model(estimate));
     for _ in 0..20 {
         let (res, grad) = length_residual(f, l, l0_total, cable, r);
-        let next = l - res / grad[2];
+        let step = -res / grad[2];
+        let next = l + step;
         if !(next.is_finite() && next > 0.0) {
             break;
         }
-        let done = (next - l).abs() <= 4.0 * f64::EPSILON * l0_total;
+        // Newton's error after a step s is below |Lambda''| s^2 / 2 with
+        // |Lambda''| <= r w^2 / T_C^2 (the wrap's curvature in l): done when
+        // that is below the total length's rounding.
+        let vb = f.vertical_a + cable.w * l;
+        let tc2 = f.horizontal * f.horizontal + vb * vb;
+        let floor = 4.0 * f64::EPSILON * l0_total;
+        let done = step.abs() <= floor
+            || (step.abs() <= 1e-10 * l0_total && step * step * r * cable.w * cable.w <= 2.0 * floor * tc2);
         l = next;
         if done {
-            // The derivatives at the last iterate: a step of a few ulps away.
+            // The derivatives at the last iterate, within 1e-10 of the answer.
             return Ok((l, [-grad[0] / grad[2], -grad[1] / grad[2], 1.0 / grad[2]]));
         }
     }
@@ -176,7 +203,19 @@ pub fn free_length(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<
 /// # Errors
 /// Those of [`free_length`].
 pub fn augmented_total(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<(Evaluation, [f64; 2], f64)> {
-    let (l, [lh, lv, lt]) = free_length(f, l0_total, cable, r)?;
+    augmented_total_free(f, l0_total, cable, r).map(|(ev, offset, free, _)| (ev, offset, free))
+}
+
+/// [`augmented_total`] with the free length's derivatives d l0_free /
+/// d(H, V_A, l0_total) of [`free_length`].
+pub(crate) fn augmented_total_free(
+    f: EndForces,
+    l0_total: f64,
+    cable: Cable,
+    r: f64,
+) -> Result<(Evaluation, [f64; 2], f64, [f64; 3])> {
+    let (l, rates) = free_length(f, l0_total, cable, r)?;
+    let [lh, lv, lt] = rates;
     let (ev, offset) = augmented(f, l, cable, r);
     let [[a, b], [c, d]] = ev.compliance;
     let [ga, gb] = ev.d_length;
@@ -185,7 +224,7 @@ pub fn augmented_total(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Res
         d_length: [ga * lt, gb * lt],
         ..ev
     };
-    Ok((out, offset, l))
+    Ok((out, offset, l, rates))
 }
 
 /// Solves a catenary over a pulley for its end forces: `span` and `height`

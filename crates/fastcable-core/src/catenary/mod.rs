@@ -108,7 +108,7 @@ pub struct Solution {
 }
 
 /// The end-point map and its derivatives at one (H, V_A, l0).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Evaluation {
     /// Horizontal span L (m).
     pub span: f64,
