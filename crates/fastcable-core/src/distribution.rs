@@ -133,9 +133,14 @@ pub fn solve(
                 h += columns[i] * columns[i].transpose();
             }
         }
-        let reg = 1e-12 * h.trace().max(1.0);
-        let d = (h + Matrix6::identity() * reg)
+        // Exact where six well-conditioned free cables span the wrench (one
+        // step then solves the equilibrium to rounding), regularised where not.
+        let trace = h.trace();
+        let reg = 1e-12 * trace.max(1.0);
+        let d = h
             .cholesky()
+            .filter(|c| c.l_dirty().diagonal().min().powi(2) > 1e-10 * trace)
+            .or_else(|| (h + Matrix6::identity() * reg).cholesky())
             .map(|c| c.solve(&g))
             .unwrap_or(g);
         let slope = g.dot(&d);
@@ -151,6 +156,11 @@ pub fn solve(
                 value = tv;
                 tol = ttol;
                 accepted = true;
+                break;
+            }
+            // At the rounding floor the dual's change is noise: no shorter
+            // step can do better than this one.
+            if g.norm() <= 1e3 * tol {
                 break;
             }
             alpha *= 0.5;

@@ -236,7 +236,8 @@ fn sqp(
             let (ev, r, free) = match evaluation {
                 Some(e) => e,
                 None => {
-                    s.state.forces[i] = catenary_solve(spec, g, l0, Some(s.state.forces[i]), &opts.cable)?.forces;
+                    let warm = (*iterations > 0).then_some(s.state.forces[i]);
+                    s.state.forces[i] = catenary_solve(spec, g, l0, warm, &opts.cable)?.forces;
                     map_residual(spec, g, s.state.forces[i], l0)
                 }
             };
