@@ -51,8 +51,35 @@ def as_rows6(x: npt.ArrayLike, name: str) -> tuple[npt.NDArray[np.float64], bool
     return as_rows(x, name, 6)
 
 
+def as_row(x: npt.ArrayLike, name: str, width: int) -> npt.NDArray[np.float64] | None:
+    """``x`` as one C-contiguous (width,) float64 row, or None if it is a batch.
+
+    A float64 array of that shape passes through untouched (the control
+    loop's case, checked in a few attribute reads); anything else goes
+    through :func:`as_rows`.
+    """
+    if (
+        type(x) is np.ndarray
+        and x.dtype == np.float64
+        and x.shape == (width,)
+        and x.flags.c_contiguous
+        and x.flags.aligned
+    ):
+        return x
+    rows, single = as_rows(x, name, width)
+    return rows[0] if single else None
+
+
 def check_options(tolerance: float, max_iterations: int) -> tuple[float, int]:
     """Validate the solvers' keyword options: 0 < tolerance < 1, 1 <= max_iterations <= 10^6."""
+    # Plain floats and ints in range (NaN fails the comparison) need no conversion.
+    if (
+        type(tolerance) is float
+        and 0.0 < tolerance < 1.0
+        and type(max_iterations) is int
+        and 1 <= max_iterations <= 1_000_000
+    ):
+        return tolerance, max_iterations
     try:
         tol = float(tolerance)
     except (TypeError, ValueError):

@@ -14,12 +14,16 @@ _S = npt.NDArray[np.int8]
 __version__: str
 __all__ = [
     "ConvergenceError",
+    "FkPose",
+    "IkPose",
     "Model",
     "SingularConfigurationError",
     "SlackCableError",
+    "Tracker",
     "__version__",
     "catenary_ends",
     "catenary_forces",
+    "catenary_forces_one",
     "catenary_profile",
     "catenary_shape",
 ]
@@ -39,6 +43,16 @@ def catenary_forces(
     max_iterations: int,
     raise_errors: bool,
 ) -> tuple[_F, _F, _U, _F, _S]: ...
+def catenary_forces_one(
+    span: float,
+    height: float,
+    l0: float,
+    ea: float,
+    w: float,
+    *,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[float, float]: ...
 def catenary_shape(
     horizontal: _F,
     vertical_a: _F,
@@ -83,6 +97,24 @@ class Model:
         raise_errors: bool,
         distribution: str = "min_norm",
     ) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, _F, _U, _F, _S]: ...
+    def ik_pose(
+        self,
+        pose: _F,
+        cable: str,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        distribution: str,
+    ) -> IkPose: ...
+    def fk_pose(
+        self,
+        lengths: _F,
+        cable: str,
+        guess: _F | None,
+        *,
+        tolerance: float,
+        max_iterations: int,
+    ) -> FkPose: ...
     def fk(
         self,
         lengths: _F,
@@ -101,3 +133,76 @@ class Model:
     def anchors(self) -> _F: ...
     @property
     def attachments(self) -> _F: ...
+
+@final
+class Tracker:
+    """IK and FK of one pose or length set per call, warm-started from the previous call."""
+
+    def __new__(
+        cls,
+        model: Model,
+        cable: str,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        distribution: str,
+    ) -> Tracker: ...
+    def ik(self, pose: _F, out: _F | None = None) -> _F: ...
+    def fk(self, lengths: _F, out: _F | None = None) -> _F: ...
+    def reset(self) -> None: ...
+    @property
+    def H(self) -> _F: ...
+    @property
+    def V_A(self) -> _F: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residual(self) -> float: ...
+    @property
+    def cable(self) -> str: ...
+
+@final
+class IkPose:
+    """IK at one pose; each field an array made when read."""
+
+    @property
+    def lengths(self) -> _F: ...
+    @property
+    def H(self) -> _F: ...
+    @property
+    def V_A(self) -> _F: ...
+    @property
+    def span(self) -> _F: ...
+    @property
+    def height(self) -> _F: ...
+    @property
+    def chord(self) -> _F: ...
+    @property
+    def active(self) -> _F: ...
+    @property
+    def exit_points(self) -> _F: ...
+    @property
+    def wrap_angles(self) -> _F: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residual(self) -> float: ...
+
+@final
+class FkPose:
+    """FK of one length set; each field an array made when read."""
+
+    @property
+    def poses(self) -> _F: ...
+    @property
+    def H(self) -> _F: ...
+    @property
+    def V_A(self) -> _F: ...
+    @property
+    def exit_points(self) -> _F: ...
+    @property
+    def wrap_angles(self) -> _F: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residual(self) -> float: ...

@@ -156,6 +156,20 @@ def catenary_forces(
     >>> import fastcable as fc
     >>> H, V_A = fc.catenary_forces(19.57, 9.6, 21.8, 8.0425e6, 5.047)
     """
+    # One cable of plain floats: the solve without arrays around it.
+    if (
+        on_error == "raise"
+        and type(span) is float
+        and type(height) is float
+        and type(l0) is float
+        and type(ea) is float
+        and type(w) is float
+    ):
+        tol, its_max = check_options(tolerance, max_iterations)
+        hh, va = _core.catenary_forces_one(
+            span, height, l0, ea, w, tolerance=tol, max_iterations=its_max
+        )
+        return np.float64(hh), np.float64(va)
     sol = catenary_solve(
         span,
         height,

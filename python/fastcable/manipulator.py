@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -23,6 +23,7 @@ from fastcable import _core
 from fastcable._arrays import (
     Distribution,
     OnError,
+    as_row,
     as_rows,
     as_rows6,
     check_cable,
@@ -39,17 +40,57 @@ from fastcable.config import (
     with_overrides,
 )
 
-__all__ = ["FkResult", "IkResult", "Manipulator", "fast_model", "load_model", "models"]
+__all__ = ["FkResult", "IkResult", "Manipulator", "Tracker", "fast_model", "load_model", "models"]
+
+Tracker = _core.Tracker
 
 Float = npt.NDArray[np.float64]
+_R = TypeVar("_R")
 
 
 def _out(a: npt.NDArray[Any], single: bool) -> npt.NDArray[Any]:
     return a[0] if single else a
 
 
+class _FromCore:
+    """A result whose fields may still be in the core's answer of one pose.
+
+    A single-pose call returns the core's solution object and turns each
+    field into its array (or numpy scalar) the first time it is read: one
+    object per call instead of a dozen arrays, the largest cost of a
+    single-pose call after the solve.
+    """
+
+    def __getattr__(self, name: str) -> Any:
+        # Only reached for a field not yet read (or a missing attribute).
+        state = self.__dict__
+        solution = state.get("_solution")
+        if solution is None or name not in type(self).__dataclass_fields__:  # type: ignore[attr-defined]
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        if name == "status":
+            value: Any = np.int8(0)
+        elif name == "iterations":
+            value = np.uint32(solution.iterations)
+        elif name == "residual":
+            value = np.float64(solution.residual)
+        else:
+            value = getattr(solution, name)
+        state[name] = value
+        return value
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {f: getattr(self, f) for f in type(self).__dataclass_fields__}  # type: ignore[attr-defined]
+
+
+def _single(cls: type[_R], solution: object) -> _R:
+    """A result of ``cls`` (frozen) reading its fields from the core's ``solution``."""
+    obj = object.__new__(cls)
+    obj.__dict__["_solution"] = solution
+    return obj
+
+
 @dataclass(frozen=True)
-class IkResult:
+class IkResult(_FromCore):
     """Inverse kinematics at one pose (arrays (m,)) or n poses ((n, m), (n,)).
 
     Attributes
@@ -102,7 +143,7 @@ class IkResult:
 
 
 @dataclass(frozen=True)
-class FkResult:
+class FkResult(_FromCore):
     """Forward kinematics of one length set or n of them.
 
     Attributes
@@ -278,8 +319,19 @@ class Manipulator:
         ------
         ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
         """
-        q, single = as_rows6(poses, "poses")
         tol, its_max = check_options(tolerance, max_iterations)
+        if on_error == "raise":
+            pose = as_row(poses, "poses", 6)
+            if pose is not None:
+                solution = self._core.ik_pose(
+                    pose,
+                    check_cable(cable),
+                    tolerance=tol,
+                    max_iterations=its_max,
+                    distribution=check_distribution(distribution),
+                )
+                return _single(IkResult, solution)
+        q, single = as_rows6(poses, "poses")
         out = self._core.ik(
             q,
             check_cable(cable),
@@ -324,12 +376,20 @@ class Manipulator:
         ------
         ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
         """
+        tol, its_max = check_options(tolerance, max_iterations)
+        if on_error == "raise":
+            row = as_row(lengths, "lengths", self.n_cables)
+            start = None if guess is None else as_row(guess, "guess", 6)
+            if row is not None and (guess is None or start is not None):
+                solution = self._core.fk_pose(
+                    row, check_cable(cable), start, tolerance=tol, max_iterations=its_max
+                )
+                return _single(FkResult, solution)
         lengths_2d, single = as_rows(lengths, "lengths", self.n_cables)
         if guess is None:
             g = np.zeros((0, 6))
         else:
             g, _ = as_rows6(guess, "guess")
-        tol, its_max = check_options(tolerance, max_iterations)
         out = self._core.fk(
             lengths_2d,
             check_cable(cable),
@@ -341,6 +401,47 @@ class Manipulator:
         )
         out = (*out[:3], out[3].reshape(len(lengths_2d), self.n_cables, 3), *out[4:])
         return FkResult(*(_out(a, single) for a in out))
+
+    def tracker(
+        self,
+        cable: str = "catenary",
+        *,
+        tolerance: float = 1e-12,
+        max_iterations: int = 60,
+        distribution: Distribution = "min_norm",
+    ) -> Tracker:
+        """A solver for control loops: IK and FK of one pose per call.
+
+        ``trk.ik(q)`` (q (6,)) returns the lengths (m,), ``trk.fk(lengths)``
+        the pose (6,), each filling ``out=`` (a float64 array of that shape)
+        when given; ``trk.H``, ``trk.V_A`` (m,), ``trk.iterations`` and
+        ``trk.residual`` describe the last solve. FK starts from the previous
+        call's pose (the default start on the first call, after
+        ``trk.reset()`` and after a failure). The tracker keeps its own
+        scratch state (nothing is allocated in Rust per call) and releases
+        the GIL while it solves; use one per thread. Errors raise as
+        :meth:`ik` and :meth:`fk` do.
+
+        Parameters
+        ----------
+        cable, tolerance, max_iterations, distribution
+            As for :meth:`ik`.
+
+        Examples
+        --------
+        >>> import fastcable as fc, numpy as np
+        >>> trk = fc.fast_model().tracker()
+        >>> lengths = trk.ik(np.array([0.5, 0.0, 8.8, 0.0, 0.0, 0.0]))
+        >>> pose = trk.fk(lengths)
+        """
+        tol, its_max = check_options(tolerance, max_iterations)
+        return _core.Tracker(
+            self._core,
+            check_cable(cable),
+            tolerance=tol,
+            max_iterations=its_max,
+            distribution=check_distribution(distribution),
+        )
 
     def stiffness(
         self,

@@ -6,9 +6,15 @@
 //! broadcasts; this crate only moves data and maps errors. No algorithm
 //! lives here.
 
+mod pose;
+mod tracker;
+
+use std::sync::Mutex;
+
 use fastcable_core::batch::{self, Report, Rows};
 use fastcable_core::{
-    catenary, Cable, CableError, CableModel, CableSpec, Distribution, KinematicsOptions, Manipulator,
+    catenary, fk, ik, Cable, CableError, CableModel, CableSpec, Data, Distribution, FkSolution, IkSolution,
+    KinematicsOptions, Manipulator, Pose,
 };
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -46,7 +52,7 @@ fn status_code(e: &CableError) -> i8 {
 }
 
 /// The one place where core errors become Python exceptions.
-fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
+pub(crate) fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
     let at = row.map(|r| format!(" (row {r})")).unwrap_or_default();
     let msg = format!("{e}{at}");
     let err = match e {
@@ -131,7 +137,7 @@ fn failure_report(e: &CableError) -> (u32, f64) {
     }
 }
 
-fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+pub(crate) fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
     // numpy's as_slice also accepts Fortran order; only C order is read row-major.
     if !a.is_c_contiguous() {
         return Err(PyValueError::new_err(format!(
@@ -162,7 +168,7 @@ fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [[f64
     Ok(rows)
 }
 
-fn parse_model(name: &str) -> PyResult<CableModel> {
+pub(crate) fn parse_model(name: &str) -> PyResult<CableModel> {
     match name {
         "catenary" => Ok(CableModel::Catenary),
         "line" => Ok(CableModel::Line),
@@ -215,12 +221,37 @@ fn split_rows<'py>(
     ))
 }
 
-type Array1<'py> = Bound<'py, PyArray1<f64>>;
-type Array2<'py> = Bound<'py, PyArray2<f64>>;
+pub(crate) type Array1<'py> = Bound<'py, PyArray1<f64>>;
+pub(crate) type Array2<'py> = Bound<'py, PyArray2<f64>>;
 
-fn array2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Array2<'py>> {
+pub(crate) fn array2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Array2<'py>> {
     let n = v.len() / cols;
     PyArray1::from_vec(py, v).reshape([n, cols])
+}
+
+/// The elastic catenary forward problem of one cable: (H, V_A), the values
+/// of a batch of that one cable, raising as it would (row 0).
+#[pyfunction]
+#[pyo3(signature = (span, height, l0, ea, w, *, tolerance, max_iterations))]
+#[allow(clippy::too_many_arguments)]
+fn catenary_forces_one(
+    py: Python<'_>,
+    span: f64,
+    height: f64,
+    l0: f64,
+    ea: f64,
+    w: f64,
+    tolerance: f64,
+    max_iterations: u32,
+) -> PyResult<(f64, f64)> {
+    let opts = catenary::SolverOptions {
+        tolerance,
+        max_iterations,
+    };
+    let sol = py
+        .detach(|| catenary::solve(span, height, l0, Cable { ea, w }, None, &opts))
+        .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+    Ok((sol.forces.horizontal, sol.forces.vertical_a))
 }
 
 /// Elastic catenary forward problem over flat arrays of equal length.
@@ -390,11 +421,53 @@ fn catenary_profile<'py>(
 
 /// A cable robot (immutable, shared between threads).
 #[pyclass(frozen, module = "fastcable._core", name = "Model")]
-struct Model {
-    inner: Manipulator,
+pub(crate) struct Model {
+    pub(crate) inner: Manipulator,
+    /// The scratch state of its single-pose calls.
+    scratch: Mutex<Scratch>,
 }
 
-fn options(tolerance: f64, max_iterations: u32, distribution: &str) -> PyResult<KinematicsOptions> {
+/// One solve's scratch state and outputs.
+struct Scratch {
+    data: Data,
+    ik: IkSolution,
+    fk: FkSolution,
+}
+
+impl Scratch {
+    fn new(model: &Manipulator) -> Self {
+        Self {
+            data: Data::new(model),
+            ik: IkSolution::new(model),
+            fk: FkSolution::new(model),
+        }
+    }
+}
+
+impl Model {
+    fn wrap(inner: Manipulator) -> Self {
+        let scratch = Mutex::new(Scratch::new(&inner));
+        Self { inner, scratch }
+    }
+
+    /// `f` on the model's own scratch state, or on a fresh one while another
+    /// thread holds it.
+    fn with_scratch<R>(&self, f: impl FnOnce(&mut Scratch) -> R) -> R {
+        match self.scratch.try_lock() {
+            Ok(mut s) => f(&mut s),
+            Err(_) => f(&mut Scratch::new(&self.inner)),
+        }
+    }
+}
+
+/// A pose (6,) or a length set (m,) from a 1-D float64 array.
+pub(crate) fn row_of<const N: usize>(a: &PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<[f64; N]> {
+    slice(a, name)?
+        .try_into()
+        .map_err(|_| PyValueError::new_err(format!("{name} must have shape ({N},), got ({},)", a.len())))
+}
+
+pub(crate) fn options(tolerance: f64, max_iterations: u32, distribution: &str) -> PyResult<KinematicsOptions> {
     let distribution = match distribution {
         "min_norm" => Distribution::MinNorm,
         "closest_to_mean" => Distribution::ClosestToMean,
@@ -502,15 +575,13 @@ impl Model {
         let inner = Manipulator::new(cables, mass, gravity, home)
             .and_then(|m| m.with_ground(ground))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        Ok(Self { inner })
+        Ok(Self::wrap(inner))
     }
 
     /// The embedded FAST similarity model.
     #[staticmethod]
     fn fast() -> Self {
-        Self {
-            inner: Manipulator::fast(),
-        }
+        Self::wrap(Manipulator::fast())
     }
 
     /// The number of cables m.
@@ -583,6 +654,71 @@ impl Model {
         Ok((
             lengths, hh, va, span, height, chord, active, exits, wraps, its, res, status,
         ))
+    }
+
+    /// IK of one pose (6,) on the model's scratch state: the values of a
+    /// batch of that one row, raising as it would (row 0); the fields become
+    /// arrays when read (see `IkPose`).
+    #[pyo3(signature = (pose, cable, *, tolerance, max_iterations, distribution))]
+    fn ik_pose(
+        &self,
+        py: Python<'_>,
+        pose: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        tolerance: f64,
+        max_iterations: u32,
+        distribution: &str,
+    ) -> PyResult<pose::IkPose> {
+        let kind = parse_model(cable)?;
+        let opts = options(tolerance, max_iterations, distribution)?;
+        let q: Pose = row_of(&pose, "poses")?;
+        let model = &self.inner;
+        self.with_scratch(|s| {
+            let Scratch { data, ik: out, .. } = s;
+            py.detach(|| {
+                data.reset();
+                ik::ik_into(model, kind, &q, data, &opts, out)
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+            Ok(pose::IkPose::new(out.clone()))
+        })
+    }
+
+    /// FK of one length set (m,) from `guess` (6,) or the default start, on
+    /// the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0); the fields become arrays when read (see
+    /// `FkPose`).
+    #[pyo3(signature = (lengths, cable, guess, *, tolerance, max_iterations))]
+    fn fk_pose(
+        &self,
+        py: Python<'_>,
+        lengths: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        guess: Option<PyReadonlyArray1<'_, f64>>,
+        tolerance: f64,
+        max_iterations: u32,
+    ) -> PyResult<pose::FkPose> {
+        let kind = parse_model(cable)?;
+        let opts = options(tolerance, max_iterations, "min_norm")?;
+        let model = &self.inner;
+        let m = model.n_cables();
+        let l = slice(&lengths, "lengths")?;
+        if l.len() != m {
+            return Err(PyValueError::new_err(format!(
+                "lengths must have shape ({m},), got ({},)",
+                l.len()
+            )));
+        }
+        let guess: Option<Pose> = guess.as_ref().map(|g| row_of(g, "guess")).transpose()?;
+        self.with_scratch(|s| {
+            let Scratch { data, fk: out, .. } = s;
+            py.detach(|| {
+                data.reset();
+                fk::fk_into(model, kind, l, guess.as_ref(), data, &opts, out)
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+            Ok(pose::FkPose::new(out.clone()))
+        })
     }
 
     /// FK of length sets (n, m) from guesses (0, 6), (1, 6) or (n, 6).
@@ -677,10 +813,14 @@ impl Model {
 fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_function(wrap_pyfunction!(catenary_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(catenary_forces_one, m)?)?;
     m.add_function(wrap_pyfunction!(catenary_shape, m)?)?;
     m.add_function(wrap_pyfunction!(catenary_ends, m)?)?;
     m.add_function(wrap_pyfunction!(catenary_profile, m)?)?;
     m.add_class::<Model>()?;
+    m.add_class::<tracker::Tracker>()?;
+    m.add_class::<pose::IkPose>()?;
+    m.add_class::<pose::FkPose>()?;
     m.add("ConvergenceError", py.get_type::<ConvergenceError>())?;
     m.add("SlackCableError", py.get_type::<SlackCableError>())?;
     m.add(
