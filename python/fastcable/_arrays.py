@@ -51,20 +51,17 @@ def as_rows6(x: npt.ArrayLike, name: str) -> tuple[npt.NDArray[np.float64], bool
     return as_rows(x, name, 6)
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def as_row(x: npt.ArrayLike, name: str, width: int) -> npt.NDArray[np.float64] | None:
     """``x`` as one C-contiguous (width,) float64 row, or None if it is a batch.
 
-    A float64 array of that shape passes through untouched (the control
-    loop's case, checked in a few attribute reads); anything else goes
-    through :func:`as_rows`.
+    A C-contiguous, aligned, writeable native float64 array of that shape
+    passes through untouched (the control loop's case, checked in a few
+    attribute reads); anything else goes through :func:`as_rows`.
     """
-    if (
-        type(x) is np.ndarray
-        and x.dtype == np.float64
-        and x.shape == (width,)
-        and x.flags.c_contiguous
-        and x.flags.aligned
-    ):
+    if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == (width,) and x.flags.carray:
         return x
     rows, single = as_rows(x, name, width)
     return rows[0] if single else None
