@@ -61,7 +61,6 @@ DOCUMENTED = (ValueError, fc.ConvergenceError)
 CALL_BOUND_S = 5.0  # wall clock per call
 WATCHDOG_S = 60.0  # per hypothesis example: the process dies (with a traceback) past this
 MIN_CASES = 10_000
-KNOWN_MISNAMED = ("invalid input: w = ",)
 CASES: Counter[str] = Counter()
 
 FMAX = sys.float_info.max
@@ -162,19 +161,12 @@ def check_exception(exc: BaseException, names: tuple[str, ...], n_rows: int | No
         assert not np.isnan(exc.tension)
     elif isinstance(exc, fc.ConvergenceError):
         assert isinstance(exc, RuntimeError)
-        # Known: FK's "reached a flipped platform" ConvergenceError has neither attribute
-        # (test_convergence_error_carries_iterations_and_residual); tolerated here.
-        if "flipped platform" not in msg:
-            assert exc.iterations >= 0, msg
-            assert hasattr(exc, "residual"), msg
+        assert exc.iterations >= 0, msg
+        assert hasattr(exc, "residual"), msg
     elif isinstance(exc, fc.SingularConfigurationError):
         pass
     elif isinstance(exc, ValueError):
-        # Known misnaming, pinned by test_overflowing_lengths_error_names_lengths: an absurd
-        # length is reported as "invalid input: w = ... overflows". Tolerated here so that the
-        # fuzz can look further; drop KNOWN_MISNAMED once that is fixed.
-        known = any(k in msg for k in KNOWN_MISNAMED) and "lengths" in names
-        assert known or any(n in msg for n in names), (
+        assert any(n in msg for n in names), (
             f"ValueError does not name one of {names}: {msg!r}"
         )
     row = getattr(exc, "row", None)
