@@ -166,9 +166,7 @@ def check_exception(exc: BaseException, names: tuple[str, ...], n_rows: int | No
     elif isinstance(exc, fc.SingularConfigurationError):
         pass
     elif isinstance(exc, ValueError):
-        assert any(n in msg for n in names), (
-            f"ValueError does not name one of {names}: {msg!r}"
-        )
+        assert any(n in msg for n in names), f"ValueError does not name one of {names}: {msg!r}"
     row = getattr(exc, "row", None)
     if row is not None and n_rows is not None:
         assert 0 <= row < max(n_rows, 1), f".row = {row} outside the batch of {n_rows}"
@@ -494,6 +492,8 @@ def test_fuzz_fk():
         lengths, q = batch
         n = len(lengths)
         guess, guess_ok = _guess(data.draw, n, q)
+        if sequence and guess is not None and np.ndim(guess) == 2 and np.shape(guess)[0] > 1:
+            guess_ok = False  # a sequence starts from one pose: several guesses are refused
         x = present(lengths, layout)
         names = ("lengths", "guess")
         kw = dict(guess=guess, sequence=sequence)

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 OnError = Literal["raise", "mask"]
+CableName = Literal["catenary", "line"]
 
 
 def invalid(argument: str, value: object, reason: str) -> ValueError:

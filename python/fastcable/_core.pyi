@@ -126,7 +126,16 @@ class Model:
         max_iterations: int,
         raise_errors: bool,
     ) -> tuple[_F, _F, _F, _F, _F, _U, _F, _S]: ...
-    def stiffness(self, poses: _F, lengths: _F, cable: str, *, wrench: bool = False) -> _F: ...
+    def stiffness(
+        self,
+        poses: _F,
+        lengths: _F,
+        cable: str,
+        *,
+        wrench: bool = False,
+        tolerance: float = 1e-12,
+        raise_errors: bool = True,
+    ) -> _F: ...
     @property
     def n_cables(self) -> int: ...
     @property

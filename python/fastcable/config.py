@@ -411,7 +411,10 @@ def with_overrides(raw: dict[str, Any], overrides: Mapping[str, Any]) -> dict[st
     """Apply :func:`fastcable.fast_model` keyword overrides to a configuration."""
     out = copy.deepcopy(raw)
     for name, value in overrides.items():
-        if name == "pulley_radius":
+        if name == "ground" and value is None:
+            # No ground: catenary IK then accepts any sag.
+            out.get("environment", {}).pop("ground_z_m", None)
+        elif name == "pulley_radius":
             out.setdefault("cable", {})["pulley"] = {"radius_m": value}
         elif name in _SCALARS:
             section, key = _SCALARS[name]

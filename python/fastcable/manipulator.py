@@ -11,6 +11,7 @@ not depend on the number of threads.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ import numpy.typing as npt
 
 from fastcable import _core
 from fastcable._arrays import (
+    CableName,
     Distribution,
     OnError,
     as_row,
@@ -215,7 +217,11 @@ class Manipulator:
         Height of the ground (m), -inf for none: catenary IK raises
         SlackCableError where a cable would sag below it.
     config : dict
-        The configuration it was built from.
+        The configuration it was built from (a copy).
+
+    Setting an attribute raises ``AttributeError``: the arrays and numbers
+    mirror the Rust model, which cannot change. Build another robot instead
+    (:func:`fast_model` takes keyword overrides).
     """
 
     def __init__(self, config: Mapping[str, Any], *, source: str = "config") -> None:
@@ -224,7 +230,7 @@ class Manipulator:
                 f"{source}: a configuration must be a mapping, got {type(config).__name__}"
             )
         r = resolve(config, source)
-        self.config = r.raw
+        self._config = r.raw
         self.towers = r.towers
         self.attachments = r.attachments
         self.platform_points = r.platform_points
@@ -259,6 +265,24 @@ class Manipulator:
             )
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None
+        object.__setattr__(self, "_frozen", True)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if getattr(self, "_frozen", False):
+            raise AttributeError(
+                f"Manipulator is immutable (its Rust model would not follow): "
+                f"build another one instead of setting {name!r}, "
+                f"e.g. fc.fast_model(mass=...) or Manipulator.from_dict(...)"
+            )
+        object.__setattr__(self, name, value)
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"Manipulator is immutable: cannot delete {name!r}")
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The configuration it was built from (a copy: changing it changes no robot)."""
+        return copy.deepcopy(self._config)
 
     @classmethod
     def from_dict(cls, config: Mapping[str, Any]) -> Manipulator:
@@ -276,7 +300,7 @@ class Manipulator:
         return self.mass * self.gravity
 
     def __repr__(self) -> str:
-        name = self.config.get("model", {}).get("name")
+        name = self._config.get("model", {}).get("name")
         named = f"{name!r}, " if name else ""
         return (
             f"Manipulator({named}{self.n_cables} cables, mass={self.mass} kg, "
@@ -287,7 +311,7 @@ class Manipulator:
     def ik(
         self,
         poses: npt.ArrayLike,
-        cable: str = "catenary",
+        cable: CableName = "catenary",
         *,
         on_error: OnError = "raise",
         tolerance: float = 1e-12,
@@ -346,7 +370,7 @@ class Manipulator:
     def fk(
         self,
         lengths: npt.ArrayLike,
-        cable: str = "catenary",
+        cable: CableName = "catenary",
         guess: npt.ArrayLike | None = None,
         *,
         sequence: bool = False,
@@ -367,8 +391,9 @@ class Manipulator:
             home pose (for the catenary), the home pose (for the line).
         sequence : bool
             Treat rows as an ordered trajectory: each row starts from the
-            previous row's solution (serial). Otherwise rows are independent
-            and run in parallel.
+            previous row's solution (serial), the first from ``guess`` (one
+            pose; several raise ``ValueError``). Otherwise rows are
+            independent and run in parallel.
         on_error, tolerance, max_iterations
             As for :meth:`ik`.
 
@@ -404,7 +429,7 @@ class Manipulator:
 
     def tracker(
         self,
-        cable: str = "catenary",
+        cable: CableName = "catenary",
         *,
         tolerance: float = 1e-12,
         max_iterations: int = 60,
@@ -447,7 +472,10 @@ class Manipulator:
         self,
         poses: npt.ArrayLike,
         lengths: npt.ArrayLike | None = None,
-        cable: str = "catenary",
+        cable: CableName = "catenary",
+        *,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
     ) -> Float:
         """The platform's stiffness matrix K = -d(wrench)/d(q) at fixed lengths, (6, 6) or (n, 6, 6).
 
@@ -455,25 +483,63 @@ class Manipulator:
         the platform; q = [x, y, z, alpha, beta, gamma]. Each cable's sag and
         stretch are included. ``lengths`` default to the IK of ``poses`` (so
         the poses are equilibria).
+
+        Parameters
+        ----------
+        poses : array_like, (6,) or (n, 6)
+            Poses (m, rad).
+        lengths : array_like, (m,) or (n, m), optional
+            Unstrained lengths (m); default: the IK of ``poses``.
+        cable : {"catenary", "line"}
+            Cable model.
+        on_error : {"raise", "mask"}
+            Raise for the first failed row (``.row`` says which), or give
+            failed rows NaN (with the default lengths, as :meth:`ik` does).
+        tolerance : float
+            Relative tolerance of the cable equations.
         """
         q, single = as_rows6(poses, "poses")
+        tol, _ = check_options(tolerance, 60)
         if lengths is None:
-            lengths_2d = np.atleast_2d(self.ik(q, cable).lengths)
+            ik = self.ik(q, cable, on_error=on_error, tolerance=tol)
+            lengths_2d = np.atleast_2d(ik.lengths)
         else:
             lengths_2d, _ = as_rows(lengths, "lengths", self.n_cables)
-        k = self._core.stiffness(q, lengths_2d, check_cable(cable)).reshape(-1, 6, 6)
+        k = self._core.stiffness(
+            q,
+            np.require(lengths_2d, requirements=["C", "A"]),
+            check_cable(cable),
+            tolerance=tol,
+            raise_errors=raise_errors(on_error),
+        ).reshape(-1, 6, 6)
         return _out(k, single)
 
     def wrench(
-        self, poses: npt.ArrayLike, lengths: npt.ArrayLike, cable: str = "catenary"
+        self,
+        poses: npt.ArrayLike,
+        lengths: npt.ArrayLike,
+        cable: CableName = "catenary",
+        *,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
     ) -> Float:
         """Net wrench (N, N m about O') of cables of ``lengths`` plus weight at ``poses``: (6,) or (n, 6).
 
-        Zero at an equilibrium.
+        Zero at an equilibrium. ``cable``, ``on_error`` and ``tolerance`` as
+        for :meth:`stiffness`.
         """
         q, single = as_rows6(poses, "poses")
         lengths_2d, _ = as_rows(lengths, "lengths", self.n_cables)
-        return _out(self._core.stiffness(q, lengths_2d, check_cable(cable), wrench=True), single)
+        tol, _ = check_options(tolerance, 60)
+        w = self._core.stiffness(
+            q,
+            lengths_2d,
+            check_cable(cable),
+            wrench=True,
+            tolerance=tol,
+            raise_errors=raise_errors(on_error),
+        )
+        return _out(w, single)
 
 
 def fast_model(**overrides: Any) -> Manipulator:
@@ -481,7 +547,7 @@ def fast_model(**overrides: Any) -> Manipulator:
 
     Overrides (SI units): ``mass``, ``platform_radius``, ``tower_radius``,
     ``tower_height``, ``cable_diameter``, ``cable_density``,
-    ``youngs_modulus``, ``gravity``, ``ground``, ``tension_min``,
+    ``youngs_modulus``, ``gravity``, ``ground`` (None: no ground), ``tension_min``,
     ``tension_max``, ``pulley_radius`` (a pulley at every tower top, the
     tower point its entry point), ``home``; or an explicit geometry with all
     of ``towers`` (m, 3), ``platform_points`` (k, 3) and ``attachment`` (m,).

@@ -760,6 +760,12 @@ impl Model {
                 g.len()
             )));
         }
+        if sequence && g.len() > 1 {
+            return Err(PyValueError::new_err(format!(
+                "guess: a sequence starts from one pose (its first row's guess), got {} rows",
+                g.len()
+            )));
+        }
         let opts = options(tolerance, max_iterations, "min_norm")?;
         let rows = py
             .detach(|| {
@@ -778,8 +784,11 @@ impl Model {
     }
 
     /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and
-    /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead.
-    #[pyo3(signature = (poses, lengths, cable, *, wrench = false))]
+    /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead. The
+    /// cables' solves close to `tolerance` of their chords; failed rows raise
+    /// (row-numbered) or, without `raise_errors`, are NaN.
+    #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true))]
+    #[allow(clippy::too_many_arguments)]
     fn stiffness<'py>(
         &self,
         py: Python<'py>,
@@ -787,6 +796,8 @@ impl Model {
         lengths: PyReadonlyArray2<'py, f64>,
         cable: &str,
         wrench: bool,
+        tolerance: f64,
+        raise_errors: bool,
     ) -> PyResult<Array2<'py>> {
         let kind = parse_model(cable)?;
         let q = rows6(&poses, "poses")?;
@@ -797,12 +808,13 @@ impl Model {
                 "poses and lengths must have the same number of rows",
             ));
         }
-        let opts = KinematicsOptions::default();
+        let mut opts = options(tolerance, KinematicsOptions::default().max_iterations, "min_norm")?;
+        opts.cable.tolerance = tolerance;
         let rows = py
             .detach(|| batch::stiffness_batch(model, kind, q, l, wrench, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
         let cols = rows.width();
-        let (mut blocks, ..) = split_rows(py, &rows, &[cols], true)?;
+        let (mut blocks, ..) = split_rows(py, &rows, &[cols], raise_errors)?;
         blocks
             .pop()
             .ok_or_else(|| PyRuntimeError::new_err("stiffness rows have one block"))

@@ -1,0 +1,81 @@
+"""The public API's contract: one behaviour per item of the API review, each
+a test that failed on the behaviour it replaces."""
+
+from __future__ import annotations
+
+import typing
+
+import fastcable as fc
+import numpy as np
+import pytest
+
+CENTRE = np.array([0.0, 0.0, 8.4, 0.0, 0.0, 0.0])
+
+
+def test_a_robot_cannot_be_changed_after_it_is_built() -> None:
+    robot = fc.fast_model()
+    with pytest.raises(AttributeError, match="immutable"):
+        robot.mass = 250.0
+    with pytest.raises(AttributeError, match="immutable"):
+        del robot.ea
+    assert robot.mass == 213.0
+    # the configuration it reports is a copy: changing it changes no robot
+    robot.config["platform"]["mass_kg"] = 1.0
+    assert robot.config["platform"]["mass_kg"] == 213.0
+    with pytest.raises(ValueError, match="read-only"):
+        robot.towers[0, 0] = 0.0
+
+
+def test_the_ground_can_be_switched_off_through_overrides() -> None:
+    assert fc.fast_model().ground == 0.0
+    free = fc.fast_model(ground=None)
+    assert free.ground == -np.inf
+    assert fc.fast_model(ground=-5.0).ground == -5.0
+    # the ground decides: above the platform's lowest point no pose holds
+    with pytest.raises(fc.SlackCableError):
+        fc.fast_model(ground=8.45).ik(CENTRE)
+    assert np.all(free.ik(CENTRE).lengths > 0)
+
+
+def test_fk_sequence_refuses_several_guesses() -> None:
+    robot = fc.fast_model()
+    poses = CENTRE + np.outer(np.linspace(0, 1, 4), [0.5, 0.2, 0.3, 0, 0, 0])
+    lengths = robot.ik(poses).lengths
+    with pytest.raises(ValueError, match="guess"):
+        robot.fk(lengths, guess=poses, sequence=True)
+    # one guess starts the sequence; n guesses are one per row without it
+    np.testing.assert_allclose(
+        robot.fk(lengths, guess=poses[0], sequence=True).poses, poses, atol=1e-9
+    )
+    np.testing.assert_allclose(robot.fk(lengths, guess=poses).poses, poses, atol=1e-9)
+    with pytest.raises(ValueError, match="guess"):
+        robot.fk(lengths, guess=poses[:3])
+
+
+def test_stiffness_and_wrench_take_on_error_and_tolerance() -> None:
+    robot = fc.fast_model()
+    q = np.stack([CENTRE, [30.0, 0, 8.4, 0, 0, 0]])  # the second needs a slack cable
+    with pytest.raises(fc.SlackCableError) as info:
+        robot.stiffness(q)
+    assert info.value.row == 1
+    k = robot.stiffness(q, on_error="mask")
+    assert np.isfinite(k[0]).all() and np.isnan(k[1]).all()
+    np.testing.assert_array_equal(k[0], robot.stiffness(CENTRE))
+    lengths = robot.ik(CENTRE).lengths
+    bad = np.stack([lengths, np.full(6, -1.0)])
+    w = robot.wrench(np.stack([CENTRE, CENTRE]), bad, on_error="mask")
+    assert np.abs(w[0]).max() < 1e-6 * robot.weight and np.isnan(w[1]).all()
+    with pytest.raises(ValueError, match="lengths"):
+        robot.wrench(np.stack([CENTRE, CENTRE]), bad)
+    with pytest.raises(ValueError, match="tolerance"):
+        robot.stiffness(CENTRE, tolerance=2.0)
+    with pytest.raises(ValueError, match="on_error"):
+        robot.wrench(CENTRE, lengths, on_error="ignore")  # type: ignore[arg-type]
+    loose = robot.stiffness(CENTRE, lengths, tolerance=1e-6)
+    np.testing.assert_allclose(loose, robot.stiffness(CENTRE, lengths), rtol=1e-4, atol=1e-3)
+
+
+@pytest.mark.parametrize("method", ["ik", "fk", "stiffness", "wrench", "tracker"])
+def test_the_cable_argument_is_typed_as_its_two_names(method: str) -> None:
+    hints = typing.get_type_hints(getattr(fc.Manipulator, method))
+    assert hints["cable"] == typing.Literal["catenary", "line"]
