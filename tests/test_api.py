@@ -71,11 +71,20 @@ def test_stiffness_and_wrench_take_on_error_and_tolerance() -> None:
         robot.stiffness(CENTRE, tolerance=2.0)
     with pytest.raises(ValueError, match="on_error"):
         robot.wrench(CENTRE, lengths, on_error="ignore")  # type: ignore[arg-type]
-    loose = robot.stiffness(CENTRE, lengths, tolerance=1e-6)
-    np.testing.assert_allclose(loose, robot.stiffness(CENTRE, lengths), rtol=1e-4, atol=1e-3)
+    loose = robot.stiffness(CENTRE, lengths=lengths, tolerance=1e-6)
+    np.testing.assert_allclose(
+        loose, robot.stiffness(CENTRE, lengths=lengths), rtol=1e-4, atol=1e-3
+    )
 
 
 @pytest.mark.parametrize("method", ["ik", "fk", "stiffness", "wrench", "tracker"])
 def test_the_cable_argument_is_typed_as_its_two_names(method: str) -> None:
     hints = typing.get_type_hints(getattr(fc.Manipulator, method))
     assert hints["cable"] == typing.Literal["catenary", "line"]
+
+
+def test_cables_are_numbered_from_one_and_indexed_from_zero() -> None:
+    with pytest.raises(fc.SlackCableError) as info:
+        fc.fast_model().ik([30.0, 0, 8.4, 0, 0, 0])
+    e = info.value
+    assert f"cable {e.cable + 1} (index {e.cable})" in str(e)

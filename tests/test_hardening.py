@@ -492,8 +492,9 @@ def test_fuzz_fk():
         lengths, q = batch
         n = len(lengths)
         guess, guess_ok = _guess(data.draw, n, q)
-        if sequence and guess is not None and np.ndim(guess) == 2 and np.shape(guess)[0] > 1:
-            guess_ok = False  # a sequence starts from one pose: several guesses are refused
+        if sequence and guess_ok and guess is not None and np.ndim(guess) == 2 and len(guess) > 1:
+            # a sequence starts from one pose (several are refused: tests/test_api.py)
+            guess = guess[0]
         x = present(lengths, layout)
         names = ("lengths", "guess")
         kw = dict(guess=guess, sequence=sequence)
@@ -552,7 +553,13 @@ def _peel(f, q, lengths, names, what):
 
 
 def _stiffness_wrench_fuzz(entry: str):
-    f = getattr(ROBOT, entry)
+    if entry == "stiffness":
+
+        def f(q, lengths=None, cable="catenary"):
+            return ROBOT.stiffness(q, cable, lengths=lengths)
+
+    else:
+        f = ROBOT.wrench
 
     @fuzz(750)
     @given(
@@ -1231,7 +1238,7 @@ def test_empty_batches_answer_empty():
             assert fk.poses.shape == (0, 6) and fk.status.shape == (0,)
             fk = ROBOT.fk(empty, cable, guess=CENTRE, on_error=mode)
             assert fk.poses.shape == (0, 6)
-        assert ROBOT.stiffness(empty, empty, cable).shape == (0, 6, 6)
+        assert ROBOT.stiffness(empty, cable, lengths=empty).shape == (0, 6, 6)
         assert ROBOT.stiffness(empty, cable=cable).shape == (0, 6, 6)
         assert ROBOT.wrench(empty, empty, cable).shape == (0, 6)
     for mode in ("raise", "mask"):
@@ -1360,7 +1367,7 @@ def test_repeated_calls_are_identical():
             out[cable + "ik"] = _fields(ROBOT.ik(q, cable, on_error="mask"))
             out[cable + "fk"] = _fields(ROBOT.fk(lengths[:800], cable, on_error="mask"))
             good = ~np.isnan(q[:300]).any(axis=1) & (lengths[:300] > 0).all(axis=1)
-            out[cable + "K"] = ROBOT.stiffness(q[:300][good], lengths[:300][good], cable)
+            out[cable + "K"] = ROBOT.stiffness(q[:300][good], cable, lengths=lengths[:300][good])
             out[cable + "W"] = ROBOT.wrench(q[:300][good], lengths[:300][good], cable)
         out["cat"] = _fields(fc.catenary_solve(span, height, l0, EA_FAST, W_FAST, on_error="mask"))
         runs.append(out)
@@ -1719,8 +1726,11 @@ def test_shape_and_end_tensions_do_not_overflow_silently(args):
 )
 def test_line_wrench_and_stiffness_are_never_nan(q, lengths):
     """robot.wrench/stiffness(..., cable="line") returned inf/NaN without an error."""
-    for entry in ("wrench", "stiffness"):
-        out = call(getattr(ROBOT, entry), q, lengths, "line")
+    for entry, f in (
+        ("wrench", lambda: ROBOT.wrench(q, lengths, "line")),
+        ("stiffness", lambda: ROBOT.stiffness(q, "line", lengths=lengths)),
+    ):
+        out = call(f)
         if out.exc is None:
             all_finite(out.result, f"{entry}(line)")
         else:
@@ -1734,7 +1744,7 @@ def test_overflowing_lengths_error_names_lengths():
     lengths = [*L_CENTRE[:5], 1e300]
     for name, f in (
         ("fk", lambda: ROBOT.fk(lengths)),
-        ("stiffness", lambda: ROBOT.stiffness(CENTRE, lengths)),
+        ("stiffness", lambda: ROBOT.stiffness(CENTRE, lengths=lengths)),
         ("wrench", lambda: ROBOT.wrench(CENTRE, lengths)),
     ):
         out = _call_any(f)
@@ -1903,13 +1913,13 @@ def test_fk_default_start_does_not_return_an_unstable_equilibrium(q):
     pose ~1.4 m / 4.8 m and 3.2 rad away, where the stiffness has negative eigenvalues."""
     q = np.array(q)
     lengths = ROBOT.ik(q).lengths
-    k = ROBOT.stiffness(q, lengths)
+    k = ROBOT.stiffness(q, lengths=lengths)
     assert np.linalg.eigvalsh(0.5 * (k + k.T)).min() > 0  # q is a stable equilibrium
     np.testing.assert_allclose(ROBOT.fk(lengths, guess=q).poses, q, atol=1e-9)
     out = call(ROBOT.fk, lengths)
     if out.exc is None:
         p = out.result.poses
-        k2 = ROBOT.stiffness(p, lengths)
+        k2 = ROBOT.stiffness(p, lengths=lengths)
         stable = np.linalg.eigvalsh(0.5 * (k2 + k2.T)).min() > 0
         assert stable and np.abs(p - q).max() <= 1e-9, f"FK answered {p.tolist()}"
 
@@ -1935,8 +1945,8 @@ def test_unaligned_arrays_are_converted():
             lambda: ROBOT.fk(lengths, guess=q),
         ),
         "stiffness": (
-            lambda: ROBOT.stiffness(unaligned(q), unaligned(lengths)),
-            lambda: ROBOT.stiffness(q, lengths),
+            lambda: ROBOT.stiffness(unaligned(q), lengths=unaligned(lengths)),
+            lambda: ROBOT.stiffness(q, lengths=lengths),
         ),
         "wrench": (
             lambda: ROBOT.wrench(unaligned(q), unaligned(lengths)),

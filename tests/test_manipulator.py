@@ -741,7 +741,7 @@ def test_stiffness_matches_finite_differences(robot, q, cable):
     # q is an equilibrium of these lengths.
     assert np.abs(robot.wrench(q, lengths, cable)).max() < 1e-6 * robot.weight
     k = robot.stiffness(q, cable=cable)
-    np.testing.assert_array_equal(k, robot.stiffness(q, lengths, cable))
+    np.testing.assert_array_equal(k, robot.stiffness(q, cable, lengths=lengths))
     k_fd = _fd_stiffness(robot, q, lengths, cable)
     scale = np.abs(k).max()
     assert np.abs(k - k_fd).max() <= 1e-5 * scale
@@ -749,7 +749,7 @@ def test_stiffness_matches_finite_differences(robot, q, cable):
     assert np.all(np.abs(k - k_fd)[big] <= 1e-5 * np.abs(k)[big])
     # Off equilibrium too (lengths 3 mm longer): K is still -dW/dq.
     longer = lengths + 3e-3
-    k2 = robot.stiffness(q, longer, cable)
+    k2 = robot.stiffness(q, cable, lengths=longer)
     k2_fd = _fd_stiffness(robot, q, longer, cable)
     assert np.abs(k2 - k2_fd).max() <= 1e-5 * np.abs(k2).max()
 
@@ -775,6 +775,46 @@ def test_stiffness_is_a_hessian_at_equilibrium(robot, q, cable):
     s = t.T @ k
     assert np.abs(s - s.T).max() <= 1e-9 * np.abs(s).max()
     assert np.linalg.eigvalsh((s + s.T) / 2).min() > 0
+
+
+def _twist_pose(q, dx, dtheta):
+    """The pose q moved by dx (m) and turned by the rotation vector dtheta (inertial frame)."""
+    from scipy.spatial.transform import Rotation
+
+    r = Rotation.from_euler("ZYX", [q[5], q[4], q[3]])
+    gamma, beta, alpha = (Rotation.from_rotvec(dtheta) * r).as_euler("ZYX")
+    return np.array([*(np.asarray(q[:3]) + dx), alpha, beta, gamma])
+
+
+TILTED = [(q, name) for q, name in zip(POSES, POSE_IDS, strict=True) if np.any(q[3:] != 0)]
+
+
+@pytest.mark.parametrize("cable", ["catenary", "line"])
+@pytest.mark.parametrize("q", [q for q, _ in TILTED], ids=[name for _, name in TILTED])
+def test_twist_stiffness_is_symmetric_and_the_wrench_rate_along_twists(robot, q, cable):
+    """basis="twist": -dW/d(dx, dtheta), by central differences of the wrench
+    along translations and small rotations (scipy's rotations, not ours), and
+    symmetric at an equilibrium where the Euler-angle K is not."""
+    lengths = robot.ik(q, cable).lengths
+    k = robot.stiffness(q, cable, lengths=lengths, basis="twist")
+    h = 1e-6
+    cols = []
+    for e in np.eye(6):
+        dx, dth = e[:3] * h, e[3:] * h
+        plus, minus = _twist_pose(q, dx, dth), _twist_pose(q, -dx, -dth)
+        cols.append(
+            -(robot.wrench(plus, lengths, cable) - robot.wrench(minus, lengths, cable)) / (2 * h)
+        )
+    k_fd = np.column_stack(cols)
+    scale = np.abs(k).max()
+    assert np.abs(k - k_fd).max() <= 1e-5 * scale
+    assert np.abs(k - k.T).max() <= 1e-9 * scale
+    euler = robot.stiffness(q, cable, lengths=lengths)
+    assert np.abs(euler - euler.T).max() > 1e-6 * scale  # the Euler basis is not
+    # translations are the same coordinates in both bases
+    np.testing.assert_array_equal(k[:, :3], euler[:, :3])
+    with pytest.raises(ValueError, match="basis"):
+        robot.stiffness(q, cable, basis="quaternion")
 
 
 def test_stiffness_batch(robot):
@@ -834,7 +874,7 @@ _THREAD_SCRIPT = textwrap.dedent(
             cable + "_lengths": ik.lengths, cable + "_H": ik.H, cable + "_V_A": ik.V_A,
             cable + "_fk": fk.poses, cable + "_fk_H": fk.H, cable + "_fk_it": fk.iterations,
             cable + "_fkg": fk_g.poses, cable + "_fkg_V_A": fk_g.V_A,
-            cable + "_K": robot.stiffness(q[:50], ik.lengths[:50], cable),
+            cable + "_K": robot.stiffness(q[:50], cable, lengths=ik.lengths[:50]),
         })
     np.savez(sys.argv[2], **out)
     """

@@ -120,7 +120,7 @@ def test_stiffness_over_pulleys_matches_central_differences(
 ) -> None:
     for q in fast_poses(3, 6):
         lengths = robot.ik(q, cable=cable).lengths
-        k = robot.stiffness(q, lengths, cable=cable)
+        k = robot.stiffness(q, cable, lengths=lengths)
         h = 1e-6
         fd = np.empty((6, 6))
         for j in range(6):
@@ -159,7 +159,7 @@ def test_stiffness_of_eight_cables_matches_central_differences(cable: str) -> No
     robot = fc.load_model("cogiro")
     q = np.array([0.8, -0.4, 2.3, 0.03, -0.02, 0.05])
     lengths = robot.ik(q, cable=cable).lengths
-    k = robot.stiffness(q, lengths, cable=cable)
+    k = robot.stiffness(q, cable, lengths=lengths)
     h = 1e-6
     fd = np.empty((6, 6))
     for j in range(6):

@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 OnError = Literal["raise", "mask"]
 CableName = Literal["catenary", "line"]
+Basis = Literal["euler", "twist"]
 
 
 def invalid(argument: str, value: object, reason: str) -> ValueError:

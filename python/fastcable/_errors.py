@@ -4,8 +4,9 @@
 * :class:`ConvergenceError` (a ``RuntimeError``): a solve did not converge;
   ``.iterations`` and ``.residual`` say how far it got.
 * :class:`SlackCableError` (a ``ValueError``): the pose or lengths need a
-  slack or compressed cable; ``.cable`` is its 0-based index, ``.tension``
-  the tension asked of it (N).
+  slack or compressed cable; ``.cable`` is its 0-based index (the message
+  numbers it from 1, as the CLI's columns do: "cable 5 (index 4)"),
+  ``.tension`` the tension asked of it (N).
 * :class:`SingularConfigurationError` (a ``ValueError``): the wrench matrix
   is singular there.
 

@@ -22,6 +22,7 @@ import numpy.typing as npt
 
 from fastcable import _core
 from fastcable._arrays import (
+    Basis,
     CableName,
     Distribution,
     OnError,
@@ -31,6 +32,7 @@ from fastcable._arrays import (
     check_cable,
     check_distribution,
     check_options,
+    invalid,
     raise_errors,
 )
 from fastcable.config import (
@@ -471,27 +473,35 @@ class Manipulator:
     def stiffness(
         self,
         poses: npt.ArrayLike,
-        lengths: npt.ArrayLike | None = None,
         cable: CableName = "catenary",
         *,
+        lengths: npt.ArrayLike | None = None,
+        basis: Basis = "euler",
         on_error: OnError = "raise",
         tolerance: float = 1e-12,
     ) -> Float:
-        """The platform's stiffness matrix K = -d(wrench)/d(q) at fixed lengths, (6, 6) or (n, 6, 6).
+        """The platform's stiffness matrix K = -d(wrench)/d(pose) at fixed lengths, (6, 6) or (n, 6, 6).
 
-        The wrench (N, N m about O') is that of the cables and the weight on
-        the platform; q = [x, y, z, alpha, beta, gamma]. Each cable's sag and
-        stretch are included. ``lengths`` default to the IK of ``poses`` (so
-        the poses are equilibria).
+        The wrench (N, N m about O', inertial frame) is that of the cables and
+        the weight on the platform. Each cable's sag and stretch are included.
 
         Parameters
         ----------
         poses : array_like, (6,) or (n, 6)
-            Poses (m, rad).
-        lengths : array_like, (m,) or (n, m), optional
-            Unstrained lengths (m); default: the IK of ``poses``.
+            Poses [x, y, z, alpha, beta, gamma] (m, rad).
         cable : {"catenary", "line"}
             Cable model.
+        lengths : array_like, (m,) or (n, m), optional
+            Unstrained lengths (m); default: the IK of ``poses`` (so the poses
+            are equilibria).
+        basis : {"euler", "twist"}
+            The pose coordinates K differentiates by. ``"euler"``: q =
+            [x, y, z, alpha, beta, gamma], K = -dW/dq (not symmetric away from
+            zero angles: the angle rates are not a rotation vector).
+            ``"twist"``: a displacement of O' and a small rotation vector
+            (inertial frame), K = -dW/d(dx, dtheta) = K_euler blockdiag(I,
+            E^-1) with dtheta = E d(alpha, beta, gamma); at an equilibrium it
+            is the Hessian of the potential energy, symmetric.
         on_error : {"raise", "mask"}
             Raise for the first failed row (``.row`` says which), or give
             failed rows NaN (with the default lengths, as :meth:`ik` does).
@@ -500,6 +510,8 @@ class Manipulator:
         """
         q, single = as_rows6(poses, "poses")
         tol, _ = check_options(tolerance, 60)
+        if basis not in ("euler", "twist"):
+            raise invalid("basis", basis, 'must be "euler" or "twist"')
         if lengths is None:
             ik = self.ik(q, cable, on_error=on_error, tolerance=tol)
             lengths_2d = np.atleast_2d(ik.lengths)
@@ -512,6 +524,10 @@ class Manipulator:
             tolerance=tol,
             raise_errors=raise_errors(on_error),
         ).reshape(-1, 6, 6)
+        if basis == "twist":
+            k[:, :, 3:] = np.einsum(
+                "nij,njk->nik", k[:, :, 3:], np.linalg.inv(euler_rates_to_rotation(q))
+            )
         return _out(k, single)
 
     def wrench(
@@ -540,6 +556,23 @@ class Manipulator:
             raise_errors=raise_errors(on_error),
         )
         return _out(w, single)
+
+
+def euler_rates_to_rotation(poses: npt.ArrayLike) -> Float:
+    """E (n, 3, 3): the small rotation vector (inertial frame) of Euler-angle
+    steps, dtheta = E d(alpha, beta, gamma), for R = Rz(gamma) Ry(beta) Rx(alpha).
+
+    Its columns are the axes the three angles turn about: R_z(gamma) R_y(beta)
+    e_x, R_z(gamma) e_y and e_z. Singular at beta = +-pi/2.
+    """
+    q = np.atleast_2d(np.asarray(poses, dtype=np.float64))
+    beta, gamma = q[:, 4], q[:, 5]
+    cb, sb, cg, sg = np.cos(beta), np.sin(beta), np.cos(gamma), np.sin(gamma)
+    e = np.zeros((len(q), 3, 3))
+    e[:, :, 0] = np.stack([cg * cb, sg * cb, -sb], axis=-1)
+    e[:, :, 1] = np.stack([-sg, cg, np.zeros_like(cg)], axis=-1)
+    e[:, 2, 2] = 1.0
+    return e
 
 
 def fast_model(**overrides: Any) -> Manipulator:

@@ -27,7 +27,7 @@ pub enum CableError {
         residual: f64,
     },
     /// The requested pose or lengths need a cable to push or go slack.
-    #[error("cable index {cable} would be slack or compressed (tension {tension:.6e} N)")]
+    #[error("cable {} (index {cable}) would be slack or compressed (tension {tension:.6e} N)", .cable + 1)]
     SlackCable {
         /// 0-based index of the offending cable (cable `cable + 1` in the paper's numbering).
         cable: usize,
