@@ -88,3 +88,43 @@ def test_cables_are_numbered_from_one_and_indexed_from_zero() -> None:
         fc.fast_model().ik([30.0, 0, 8.4, 0, 0, 0])
     e = info.value
     assert f"cable {e.cable + 1} (index {e.cable})" in str(e)
+
+
+def test_catenary_shape_keeps_its_status_in_mask_mode() -> None:
+    ea, w = 8.0425e6, 5.047
+    shape = fc.catenary_shape([800.0, -1.0], [300.0, 0.0], 21.8, ea, w, on_error="mask")
+    span, height = shape  # still a pair
+    assert shape.status[0] == 0 and shape.status[1] != 0
+    assert np.isfinite(span[0]) and np.isnan(span[1]) and np.isnan(height[1])
+    np.testing.assert_array_equal(shape.span, span)
+    with pytest.raises(ValueError, match="H"):
+        fc.catenary_shape([800.0, -1.0], [300.0, 0.0], 21.8, ea, w)
+
+
+def test_end_tensions_take_on_error_and_hold_tensions_only() -> None:
+    ea, w = 8.0425e6, 5.047
+    et = fc.catenary_end_tensions([800.0, -1.0], [300.0, 0.0], 21.8, ea, w, on_error="mask")
+    assert list(type(et).__dataclass_fields__) == [
+        "tension_a",
+        "tension_b",
+        "angle_a",
+        "angle_b",
+        "status",
+    ]
+    assert et.status[0] == 0 and et.status[1] != 0 and np.isnan(et.tension_a[1])
+    np.testing.assert_allclose(et.tension_a[0], np.hypot(800.0, 300.0))
+    with pytest.raises(ValueError, match="H"):
+        fc.catenary_end_tensions(-1.0, 0.0, 21.8, ea, w)
+    length = fc.catenary_stretched_length(800.0, 300.0, 21.8, ea, w)
+    assert 21.8 < length < 21.8 * (1 + 1e-3)
+    masked = fc.catenary_stretched_length([800.0, -1.0], 300.0, 21.8, ea, w, on_error="mask")
+    assert np.isnan(masked[1]) and masked[0] == length
+
+
+def test_both_fits_name_their_bounds_alike() -> None:
+    import inspect
+
+    for fit in (fc.fit_ga, fc.fit_least_squares):
+        params = inspect.signature(fit).parameters
+        assert "max_iterations" in params and "rtol" in params, fit.__name__
+        assert "maxiter" not in params and "tol" not in params, fit.__name__

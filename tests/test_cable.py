@@ -606,7 +606,8 @@ def test_scalar_in_numpy_scalar_out():
     assert type(s) is np.float64 and type(h) is np.float64
     assert s == pytest.approx(19.57, abs=GEOM_TOL) and h == pytest.approx(9.6, abs=GEOM_TOL)
     et = fc.catenary_end_tensions(H, V_A, 21.8, EA_FAST, W_FAST)
-    for v in (et.tension_a, et.tension_b, et.angle_a, et.angle_b, et.stretched_length):
+    stretched = fc.catenary_stretched_length(H, V_A, 21.8, EA_FAST, W_FAST)
+    for v in (et.tension_a, et.tension_b, et.angle_a, et.angle_b, stretched):
         assert type(v) is np.float64
     sol = fc.catenary_solve(19.57, 9.6, 21.8, EA_FAST, W_FAST)
     assert np.shape(sol.H) == () and np.shape(sol.status) == ()
@@ -852,7 +853,7 @@ def test_stretched_length():
     H, V_A = fc.catenary_forces(*ARGS)
     V_B = V_A + w * l0
     et = fc.catenary_end_tensions(H, V_A, l0, ea, w)
-    sl = et.stretched_length
+    sl = fc.catenary_stretched_length(H, V_A, l0, ea, w)
     assert np.all(sl >= chord_of(span, height) * (1 - 1e-15))
     # between l0 (1 + T_min / EA) and l0 (1 + T_max / EA)
     t_min = np.where((V_A < 0) & (V_B > 0), H, np.minimum(et.tension_a, et.tension_b))
@@ -895,7 +896,7 @@ def test_profile():
         p4 = fc.catenary_profile(H[i], V_A[i], l0[i], ea[i], w[i], n=4 * (n - 1) + 1)
         np.testing.assert_allclose(p4[::4], p, rtol=1e-14, atol=1e-14 * l0[i])
         poly, poly4 = (np.sum(np.hypot(*np.diff(q, axis=0).T)) for q in (p, p4))
-        sl = fc.catenary_end_tensions(H[i], V_A[i], l0[i], ea[i], w[i]).stretched_length
+        sl = fc.catenary_stretched_length(H[i], V_A[i], l0[i], ea[i], w[i])
         assert chord_of(span[i], height[i]) <= poly * (1 + 1e-14)
         assert poly <= poly4 * (1 + 1e-14) and poly4 <= sl * (1 + 1e-14)
         if i < 8:  # the FAST cases: smooth curves, the fine polyline is close

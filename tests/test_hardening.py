@@ -1249,7 +1249,8 @@ def test_empty_batches_answer_empty():
         s, h = fc.catenary_shape([], 0.0, 1.0, EA_FAST, W_FAST, on_error=mode)
         assert s.shape == (0,) and h.shape == (0,)
     et = fc.catenary_end_tensions([], [], 1.0, EA_FAST, W_FAST)
-    assert et.stretched_length.shape == (0,)
+    assert et.tension_a.shape == (0,)
+    assert fc.catenary_stretched_length([], [], 1.0, EA_FAST, W_FAST).shape == (0,)
 
 
 # ---------------------------------------------------------------------------
@@ -1403,8 +1404,11 @@ _THREADS_SCRIPT = textwrap.dedent(
     s, h = fc.catenary_shape(sol.H, sol.V_A, l0, ea, w, on_error="mask")
     out["shape_s"], out["shape_h"] = s, h
     et = fc.catenary_end_tensions(sol.H[ok], sol.V_A[ok], l0[ok], ea[ok], w[ok])
-    for k in ("tension_a", "tension_b", "angle_a", "angle_b", "stretched_length"):
+    for k in ("tension_a", "tension_b", "angle_a", "angle_b"):
         out["ends_" + k] = getattr(et, k)
+    out["ends_stretched_length"] = fc.catenary_stretched_length(
+        sol.H[ok], sol.V_A[ok], l0[ok], ea[ok], w[ok]
+    )
     rows = {}
     for name, f in (
         ("forces", lambda: fc.catenary_forces(span, height, l0, ea, w)),

@@ -213,8 +213,8 @@ def test_commanded_lengths_and_pose_errors(robot: fc.Manipulator) -> None:
 
 def test_ga_is_seeded_and_reproducible(robot: fc.Manipulator) -> None:
     q = Workspace().sample(8, np.random.default_rng(3))
-    a = fit_ga(robot, q, seed=5, popsize=5, maxiter=4)
-    b = fit_ga(robot, q, seed=5, popsize=5, maxiter=4)
+    a = fit_ga(robot, q, seed=5, popsize=5, max_iterations=4)
+    b = fit_ga(robot, q, seed=5, popsize=5, max_iterations=4)
     assert a.polynomial == b.polynomial
     assert a.iterations == 4 and a.nfev > 4 * 35 * 8
 
@@ -369,7 +369,7 @@ def test_cli_csv_round_trip(
         + "\n"
     )
     ik_csv = tmp_path / "ik.csv"
-    rc, _, _ = _run(capsys, "ik", "--csv", str(src), "--format", "csv", "-o", str(ik_csv))
+    rc, _, _ = _run(capsys, "ik", "--input", str(src), "--format", "csv", "-o", str(ik_csv))
     assert rc == 0
     rows = list(csv.DictReader(io.StringIO(ik_csv.read_text())))
     assert len(rows) == 7
@@ -377,7 +377,7 @@ def test_cli_csv_round_trip(
     np.testing.assert_allclose(lengths, robot.ik(poses).lengths, rtol=1e-15)
     src2 = tmp_path / "lengths.csv"
     src2.write_text("\n".join(",".join(repr(float(v)) for v in r) for r in lengths) + "\n")
-    rc, out, _ = _run(capsys, "fk", "--csv", str(src2), "--format", "csv")
+    rc, out, _ = _run(capsys, "fk", "--csv", str(src2), "--format", "csv")  # the former -i
     assert rc == 0
     back = list(csv.DictReader(io.StringIO(out)))
     got = np.array([[float(r[k]) for k in ("x", "y", "z", "alpha", "beta", "gamma")] for r in back])
@@ -389,14 +389,43 @@ def test_cli_errors_are_one_line(capsys: pytest.CaptureFixture[str], tmp_path: P
     rc, out, err = _run(capsys, "ik", "1", "2", "3")
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and "6 numbers" in err
+    # the solve or the data failing is not a usage error: status 1
     rc, _, err = _run(capsys, "ik", "0", "0", "30", "0", "0", "0")  # above the towers
-    assert rc == 2 and err.startswith("fastcable ik: error:") and "Traceback" not in err
-    rc, _, err = _run(capsys, "fk", "--csv", str(tmp_path / "missing.csv"))
-    assert rc == 2 and err.count("\n") == 1
+    assert rc == 1 and err.startswith("fastcable ik: error:") and "Traceback" not in err
+    rc, _, err = _run(capsys, "fk", "--input", str(tmp_path / "missing.csv"))
+    assert rc == 1 and err.count("\n") == 1
     bad = tmp_path / "bad.csv"
     bad.write_text("1,2,3\n")
-    rc, _, err = _run(capsys, "fk", "--csv", str(bad))
-    assert rc == 2 and "expected 6 numbers" in err
+    rc, _, err = _run(capsys, "fk", "-i", str(bad))
+    assert rc == 1 and "expected 6 numbers" in err
+    rc, _, err = _run(capsys, "ik", "0", "0", "8.4", "0", "0", "0", "--model", "nope")
+    assert rc == 1 and "nope" in err
+
+
+def test_cli_solves_any_model(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    cogiro = fc.load_model("cogiro")
+    pose = [0.5, -0.3, 2.2, 0.0, 0.0, 0.0]
+    rc, out, _ = _run(capsys, "ik", *map(str, pose), "--model", "cogiro")
+    assert rc == 0
+    (rec,) = json.loads(out)
+    np.testing.assert_allclose(rec["l"], cogiro.ik(pose).lengths, rtol=1e-14)
+    rc, out, _ = _run(capsys, "fk", *map(repr, rec["l"]), "--model", "cogiro", "--format", "csv")
+    assert rc == 0
+    (back,) = list(csv.DictReader(io.StringIO(out)))
+    assert {f"l{i}" for i in range(1, 9)} <= set(back)
+    got = [float(back[k]) for k in ("x", "y", "z", "alpha", "beta", "gamma")]
+    np.testing.assert_allclose(got, pose, atol=1e-9)
+    # eight numbers for eight cables: six are a usage error
+    rc, _, err = _run(capsys, "fk", *map(repr, rec["l"][:6]), "--model", "cogiro")
+    assert rc == 2 and "8 numbers" in err
+    # a model file
+    path = tmp_path / "fast.toml"
+    path.write_text((Path(fc.__file__).parent / "data" / "fast.toml").read_text())
+    rc, out, _ = _run(capsys, "ik", "0", "0", "8.4", "0", "0", "0", "--config", str(path))
+    assert rc == 0
+    np.testing.assert_allclose(
+        json.loads(out)[0]["l"], fc.fast_model().ik([0, 0, 8.4, 0, 0, 0]).lengths
+    )
 
 
 def test_help_reads_and_exits_zero() -> None:
@@ -432,9 +461,7 @@ def test_the_study_runs_on_the_eight_cable_robot(tmp_path: Path) -> None:
     """`reproduce --model cogiro`: its own workspace ([workspace] of the model
     file), the paper's trajectories laid on it, the report naming the model."""
     out = tmp_path / "cogiro"
-    assert (
-        cli.main(["reproduce", "--model", "cogiro", "--quick", "--out", str(out), "--quiet"]) == 0
-    )
+    assert cli.main(["reproduce", "--model", "cogiro", "--quick", "-o", str(out), "--quiet"]) == 0
     report = (out / "report.md").read_text()
     assert "`cogiro`" in report and "8 cables" in report
     res = json.loads((out / "results.json").read_text())

@@ -18,6 +18,7 @@ from fastcable._errors import (
     SlackCableError,
 )
 from fastcable.cable import (
+    CatenaryShape,
     CatenarySolution,
     EndTensions,
     catenary_end_tensions,
@@ -25,6 +26,7 @@ from fastcable.cable import (
     catenary_profile,
     catenary_shape,
     catenary_solve,
+    catenary_stretched_length,
     line_tension,
     line_unstrained_length,
 )
@@ -60,6 +62,7 @@ __all__ = [
     "DEFAULT_WORKSPACE",
     "PAPER",
     "STATUS",
+    "CatenaryShape",
     "CatenarySolution",
     "ConvergenceError",
     "EndTensions",
@@ -82,6 +85,7 @@ __all__ = [
     "catenary_profile",
     "catenary_shape",
     "catenary_solve",
+    "catenary_stretched_length",
     "circle_trajectory",
     "commanded_lengths",
     "fast_model",

@@ -14,6 +14,7 @@ float64, and gives numpy scalars for scalar input.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +23,7 @@ from fastcable import _core
 from fastcable._arrays import OnError, as_float_array, check_options, invalid, raise_errors
 
 __all__ = [
+    "CatenaryShape",
     "CatenarySolution",
     "EndTensions",
     "catenary_end_tensions",
@@ -29,6 +31,7 @@ __all__ = [
     "catenary_profile",
     "catenary_shape",
     "catenary_solve",
+    "catenary_stretched_length",
     "line_tension",
     "line_unstrained_length",
 ]
@@ -47,9 +50,8 @@ def _broadcast(names: tuple[str, ...], *args: npt.ArrayLike) -> tuple[tuple[int,
     return shape, flat
 
 
-def _shaped(a: Float, shape: tuple[int, ...]) -> Float:
-    out: Float = a.reshape(shape)[()]
-    return out
+def _shaped(a: npt.NDArray[Any], shape: tuple[int, ...]) -> Any:
+    return a.reshape(shape)[()]
 
 
 @dataclass(frozen=True)
@@ -183,6 +185,36 @@ def catenary_forces(
     return sol.H[()], sol.V_A[()]
 
 
+class CatenaryShape(tuple[Float, Float]):
+    """``(span, height)`` (m) of cables, unpacking as a pair, with ``status``.
+
+    Attributes
+    ----------
+    span, height : ndarray
+        Horizontal span L and height h = z_B - z_A (m); NaN in failed cables.
+    status : ndarray of int8
+        0 where the shape was computed, else a code of ``fastcable.STATUS``
+        (``on_error="mask"``).
+    """
+
+    status: npt.NDArray[np.int8]
+
+    def __new__(cls, span: Float, height: Float, status: npt.NDArray[np.int8]) -> CatenaryShape:
+        obj = super().__new__(cls, (span, height))
+        obj.status = status
+        return obj
+
+    @property
+    def span(self) -> Float:
+        """Horizontal span L (m)."""
+        return self[0]
+
+    @property
+    def height(self) -> Float:
+        """Height h = z_B - z_A (m)."""
+        return self[1]
+
+
 def catenary_shape(
     H: npt.ArrayLike,
     V_A: npt.ArrayLike,
@@ -191,26 +223,38 @@ def catenary_shape(
     w: npt.ArrayLike,
     *,
     on_error: OnError = "raise",
-) -> tuple[Float, Float]:
+) -> CatenaryShape:
     """Span and height ``(L, h)`` (m) of cables under end forces ``H``, ``V_A`` (N).
 
+    Returns a pair ``span, height`` of the broadcast shape that also carries
+    ``.status`` (non-zero where ``on_error="mask"`` marked a failed cable).
     Raises ``ValueError`` for H < 0, non-finite V_A, or l0, ea, w <= 0.
     """
     shape, (hh, va, ln, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
-    span, height, _ = _core.catenary_shape(hh, va, ln, e, ww, raise_errors=raise_errors(on_error))
-    return _shaped(span, shape), _shaped(height, shape)
+    span, height, status = _core.catenary_shape(
+        hh, va, ln, e, ww, raise_errors=raise_errors(on_error)
+    )
+    return CatenaryShape(_shaped(span, shape), _shaped(height, shape), _shaped(status, shape))
 
 
 @dataclass(frozen=True)
 class EndTensions:
-    """Tensions (N), tangent angles above the horizontal (rad, direction A -> B)
-    and stretched length (m) of cables; arrays of the broadcast shape."""
+    """Tensions (N) and tangent angles above the horizontal (rad, direction
+    A -> B) at both ends of cables; arrays of the broadcast shape, NaN in
+    failed cables, whose ``status`` is non-zero (``on_error="mask"``)."""
 
     tension_a: Float
     tension_b: Float
     angle_a: Float
     angle_b: Float
-    stretched_length: Float
+    status: npt.NDArray[np.int8]
+
+
+def _ends(
+    args: tuple[npt.ArrayLike, ...], on_error: OnError
+) -> tuple[tuple[int, ...], tuple[npt.NDArray[Any], ...]]:
+    shape, arrays = _broadcast(("H", "V_A", "l0", "ea", "w"), *args)
+    return shape, _core.catenary_ends(*arrays, raise_errors=raise_errors(on_error))
 
 
 def catenary_end_tensions(
@@ -219,11 +263,34 @@ def catenary_end_tensions(
     l0: npt.ArrayLike,
     ea: npt.ArrayLike,
     w: npt.ArrayLike,
+    *,
+    on_error: OnError = "raise",
 ) -> EndTensions:
-    """Tension and tangent angle at both ends, and the stretched arc length."""
-    shape, (hh, va, ln, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
-    ta, tb, aa, ab, sl = _core.catenary_ends(hh, va, ln, e, ww)
-    return EndTensions(*(_shaped(x, shape) for x in (ta, tb, aa, ab, sl)))
+    """Tension and tangent angle at both ends of cables under end forces ``H``, ``V_A`` (N).
+
+    Raises ``ValueError`` for invalid input (as :func:`catenary_shape`), or
+    marks the cable with ``on_error="mask"``.
+    """
+    shape, (ta, tb, aa, ab, _, status) = _ends((H, V_A, l0, ea, w), on_error)
+    return EndTensions(*(_shaped(x, shape) for x in (ta, tb, aa, ab, status)))
+
+
+def catenary_stretched_length(
+    H: npt.ArrayLike,
+    V_A: npt.ArrayLike,
+    l0: npt.ArrayLike,
+    ea: npt.ArrayLike,
+    w: npt.ArrayLike,
+    *,
+    on_error: OnError = "raise",
+) -> Float:
+    """The strained arc length (m) of cables under end forces ``H``, ``V_A`` (N).
+
+    NaN in cables ``on_error="mask"`` marks; raises as :func:`catenary_end_tensions`.
+    """
+    shape, (*_, length, _) = _ends((H, V_A, l0, ea, w), on_error)
+    out: Float = _shaped(length, shape)
+    return out
 
 
 def catenary_profile(H: float, V_A: float, l0: float, ea: float, w: float, n: int = 101) -> Float:

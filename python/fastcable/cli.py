@@ -1,13 +1,16 @@
 """The ``fastcable`` command: reproduce the paper's study, or solve IK/FK from the shell.
 
-    fastcable reproduce [--out DIR] [--quick] [--seed N] [--quiet]
-    fastcable ik X Y Z ALPHA BETA GAMMA [--cable catenary|line] [--deg] [--format json|csv]
-    fastcable ik --csv POSES.csv ...
-    fastcable fk L1 L2 L3 L4 L5 L6 [--guess X Y Z A B G] ...
-    fastcable fk --csv LENGTHS.csv ...
+    fastcable reproduce [--model NAME | --config FILE] [-o DIR] [--quick] [--seed N] [--quiet]
+    fastcable ik X Y Z ALPHA BETA GAMMA [--model NAME | --config FILE] [--cable catenary|line]
+                 [--deg] [--format json|csv] [-o FILE]
+    fastcable ik -i POSES.csv ...
+    fastcable fk L1 ... Lm [--guess X Y Z A B G] ...
+    fastcable fk -i LENGTHS.csv ...
 
-Errors (bad input, slack cables, no convergence, unreadable files) print one
-line on stderr and exit with status 2.
+``-i/--input`` names what is read, ``--format`` and ``-o/--output`` what is
+written. Usage errors (unknown options, a wrong count of numbers) exit with
+status 2; errors of the solve or the data (invalid input, slack cables, no
+convergence, unreadable files) print one line on stderr and exit with 1.
 """
 
 from __future__ import annotations
@@ -51,14 +54,16 @@ solve one pose or length set, or a CSV file of many.
 _EPILOG = """\
 examples:
   fastcable reproduce                         full study into ./fastcable-report
-  fastcable reproduce --quick --out /tmp/r    a small version in seconds
+  fastcable reproduce --quick -o /tmp/r       a small version in seconds
   fastcable ik 0 0 8.4 0 0 0                  unstrained lengths at a pose (m, rad)
   fastcable ik 2 0 8.7 0 -6 0 --deg           angles in degrees
-  fastcable ik --csv poses.csv --format csv   many poses, CSV out
+  fastcable ik -i poses.csv --format csv      many poses, CSV out
+  fastcable ik 0.5 -0.3 2.2 0 0 0 --model cogiro   another robot
   fastcable fk 21.8 21.8 21.8 21.8 21.8 21.8  where the platform hangs
 
 units: SI (m, N, rad; degrees with --deg). Poses are x y z alpha beta gamma
-with R = Rz(gamma) Ry(beta) Rx(alpha); cables are ordered 1..6.
+with R = Rz(gamma) Ry(beta) Rx(alpha); cables are numbered 1..m in the
+model's order. Exit status: 0 done, 1 the solve or the data failed, 2 usage.
 """
 
 
@@ -66,11 +71,26 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
     def __init__(self, prog: str) -> None:
         super().__init__(prog, max_help_position=30, width=90)
 
-    def _format_action(self, action: argparse.Action) -> str:
-        # List the commands flush under "commands:", without the COMMAND pseudo-entry.
-        if isinstance(action, argparse._SubParsersAction):
-            return "".join(self._format_action(a) for a in action._get_subactions())
-        return super()._format_action(action)
+
+class _UsageError(ValueError):
+    """The command line itself is wrong (exit status 2, as argparse's own)."""
+
+
+def _model_options(parser: argparse.ArgumentParser) -> None:
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument(
+        "--model",
+        metavar="NAME",
+        default="fast-40m",
+        help="a shipped model (fastcable.models(); default: %(default)s)",
+    )
+    which.add_argument("--config", metavar="FILE", help="a model file (TOML)")
+
+
+def _robot(args: argparse.Namespace) -> Manipulator:
+    if args.config:
+        return Manipulator.from_toml(args.config)
+    return fast_model() if args.model == "fast-40m" else load_model(args.model)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -101,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=_Formatter,
     )
     r.add_argument(
-        "--out",
+        "-o",
+        "--output",
         metavar="DIR",
         default="fastcable-report",
         help="output directory (default: %(default)s)",
@@ -113,14 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--seed", type=int, default=0, metavar="N", help="seed of samples and GA (default: 0)"
     )
     r.add_argument("--quiet", action="store_true", help="no progress bars or summary")
-    which = r.add_mutually_exclusive_group()
-    which.add_argument(
-        "--model",
-        metavar="NAME",
-        default="fast-40m",
-        help="a shipped model (fastcable.models(); default: %(default)s)",
-    )
-    which.add_argument("--config", metavar="FILE", help="a model file (TOML)")
+    _model_options(r)
     w = r.add_argument_group(
         "workspace (default: the model file's [workspace], else conventions.md's sphere "
         "crown; the paper's three trajectories are laid on it)"
@@ -163,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     for name, what, count_name in (
         ("ik", "pose", "X Y Z ALPHA BETA GAMMA"),
-        ("fk", "lengths", "L1 L2 L3 L4 L5 L6"),
+        ("fk", "lengths", "L1 ... Lm"),
     ):
         help_text = (
             "inverse kinematics: the unstrained cable lengths that hold a pose"
@@ -180,11 +194,15 @@ def build_parser() -> argparse.ArgumentParser:
             metavar=count_name.split()[0],
             help=f"one {what}: {count_name} ({'m, rad' if name == 'ik' else 'm'})",
         )
+        numbers = "6 numbers" if name == "ik" else "m numbers, one per cable"
         s.add_argument(
-            "--csv",
+            "-i",
+            "--input",
             metavar="FILE",
-            help=f"read many: rows of 6 numbers ({count_name}), optional header; '-' = stdin",
+            help=f"read many: rows of {numbers} ({count_name}), optional header; '-' = stdin",
         )
+        s.add_argument("--csv", dest="input", help=argparse.SUPPRESS)  # the former name of -i
+        _model_options(s)
         s.add_argument(
             "--cable",
             choices=("catenary", "line"),
@@ -215,14 +233,14 @@ def build_parser() -> argparse.ArgumentParser:
 # ---------------------------------------------------------------------------
 # ik / fk
 # ---------------------------------------------------------------------------
-def _read_rows(args: argparse.Namespace, what: str) -> Float:
-    if args.csv is not None and args.values:
-        raise ValueError(f"give either six numbers or --csv, not both ({what})")
-    if args.csv is None:
-        if len(args.values) != 6:
-            raise ValueError(f"{what} needs exactly 6 numbers, got {len(args.values)}")
+def _read_rows(args: argparse.Namespace, what: str, width: int) -> Float:
+    if args.input is not None and args.values:
+        raise _UsageError(f"give either {width} numbers or --input, not both ({what})")
+    if args.input is None:
+        if len(args.values) != width:
+            raise _UsageError(f"{what} needs exactly {width} numbers, got {len(args.values)}")
         return np.array([args.values], dtype=np.float64)
-    text = sys.stdin.read() if args.csv == "-" else Path(args.csv).read_text(encoding="utf-8")
+    text = sys.stdin.read() if args.input == "-" else Path(args.input).read_text(encoding="utf-8")
     rows: list[list[float]] = []
     for k, rec in enumerate(csv.reader(io.StringIO(text))):
         cells = [c.strip() for c in rec if c.strip() != ""]
@@ -233,12 +251,16 @@ def _read_rows(args: argparse.Namespace, what: str) -> Float:
         except ValueError:
             if not rows and k == 0:
                 continue  # a header line
-            raise ValueError(f"{args.csv}: line {k + 1}: not numbers: {','.join(cells)}") from None
-        if len(vals) != 6:
-            raise ValueError(f"{args.csv}: line {k + 1}: expected 6 numbers, got {len(vals)}")
+            raise ValueError(
+                f"{args.input}: line {k + 1}: not numbers: {','.join(cells)}"
+            ) from None
+        if len(vals) != width:
+            raise ValueError(
+                f"{args.input}: line {k + 1}: expected {width} numbers, got {len(vals)}"
+            )
         rows.append(vals)
     if not rows:
-        raise ValueError(f"{args.csv}: no rows")
+        raise ValueError(f"{args.input}: no rows")
     return np.array(rows, dtype=np.float64)
 
 
@@ -297,7 +319,7 @@ def _pose_record(q: Float) -> dict[str, Any]:
 
 
 def _cmd_ik(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int:
-    poses = _angles_in(_read_rows(args, "a pose"), args.deg)
+    poses = _angles_in(_read_rows(args, "a pose", 6), args.deg)
     ik = robot.ik(poses, cable=args.cable)
     shown = _angles_out(poses, args.deg)
     recs = []
@@ -316,7 +338,7 @@ def _cmd_ik(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int
 
 
 def _cmd_fk(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int:
-    lengths = _read_rows(args, "a length set")
+    lengths = _read_rows(args, "a length set", robot.n_cables)
     guess = None
     if args.guess is not None:
         guess = _angles_in(np.array([args.guess], dtype=np.float64), args.deg)
@@ -347,7 +369,7 @@ def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
     t0 = time.perf_counter()
     show = not args.quiet
     bars = show and sys.stderr.isatty()
-    robot = Manipulator.from_toml(args.config) if args.config else load_model(args.model)
+    robot = _robot(args)
     base = workspace_from_config(robot.config.get("workspace"))
     given = {
         "radius": args.radius,
@@ -376,13 +398,13 @@ def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
             task = bar.add_task("figures and report", total=n_figures, note="")
             files = write_report(
                 result,
-                args.out,
+                args.output,
                 command=command,
                 started=t0,
                 on_figure=lambda key: bar.update(task, advance=1, note=f"{key}.png"),
             )
     else:
-        files = write_report(result, args.out, command=command, started=t0)
+        files = write_report(result, args.output, command=command, started=t0)
     if show:
         v = result.validation
         print(f"fastcable reproduce{' --quick' if args.quick else ''}: {result.seconds:.1f} s")
@@ -404,8 +426,9 @@ def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``fastcable`` command with ``argv`` (default ``sys.argv[1:]``); the exit status.
 
-    fastcable errors (invalid input, slack cables, no convergence) and
-    unreadable files print one line on stderr and return 2.
+    0 when done; fastcable errors (invalid input, slack cables, no
+    convergence) and unreadable files print one line on stderr and return 1;
+    a wrong count of numbers returns 2, as argparse's usage errors exit.
     """
     args_list = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -416,21 +439,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "reproduce":
             return _cmd_reproduce(args, args_list)
-        robot = fast_model()
-        out: TextIO
+        robot = _robot(args)
+        run = _cmd_ik if args.command == "ik" else _cmd_fk
         if args.output:
             with Path(args.output).open("w", encoding="utf-8", newline="") as out:
-                return (
-                    _cmd_ik(robot, args, out) if args.command == "ik" else _cmd_fk(robot, args, out)
-                )
-        return (
-            _cmd_ik(robot, args, sys.stdout)
-            if args.command == "ik"
-            else _cmd_fk(robot, args, sys.stdout)
-        )
-    except (ValueError, ConvergenceError, OSError) as exc:
+                return run(robot, args, out)
+        return run(robot, args, sys.stdout)
+    except _UsageError as exc:
         print(f"fastcable {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except (ValueError, ConvergenceError, OSError) as exc:
+        print(f"fastcable {args.command}: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("fastcable: interrupted", file=sys.stderr)
         return 130

@@ -362,12 +362,12 @@ def fit_ga(
     *,
     seed: int = 0,
     popsize: int = 10,
-    maxiter: int = 150,
+    max_iterations: int = 150,
     bound_mm: float = 30.0,
     scaling: Scaling = "whitened",
     eps0_mm: float = 1.0,
     penalty: float = 10.0,
-    tol: float = 1e-3,
+    rtol: float = 1e-3,
     mutation: float | tuple[float, float] = (0.5, 1.0),
     recombination: float = 0.9,
     progress: Progress | None = None,
@@ -392,16 +392,16 @@ def fit_ga(
         Seed of the search.
     popsize : int
         Population per coordinate (scipy's ``popsize``): ``7 * popsize`` members.
-    maxiter : int
-        Bound on generations.
+    max_iterations : int
+        Bound on generations (scipy's ``maxiter``).
     bound_mm : float
         Half-width of the search box in each whitened coordinate (mm RMS).
     eps0_mm : float
         The constraint's bound eps0 (mm).
     penalty : float
         Weight of the constraint violation (mm per mm).
-    tol : float
-        scipy's relative convergence tolerance on the population's spread.
+    rtol : float
+        Relative convergence tolerance on the population's spread (scipy's ``tol``).
     mutation, recombination
         scipy's differential-evolution settings.
     progress : callable, optional
@@ -429,12 +429,12 @@ def fit_ga(
         objective,
         [(-bound_mm, bound_mm)] * 7,
         popsize=popsize,
-        maxiter=maxiter,
+        maxiter=max_iterations,
         seed=seed,
         polish=False,
         vectorized=True,
         updating="deferred",
-        tol=tol,
+        tol=rtol,
         atol=0.0,
         mutation=mutation,
         recombination=recombination,
@@ -464,8 +464,8 @@ def fit_ga(
             "eps0_mm": eps0_mm,
             "popsize": popsize,
             "population": int(popsize * 7),
-            "maxiter": maxiter,
-            "tol": tol,
+            "maxiter": max_iterations,
+            "tol": rtol,
             "mutation": list(mutation) if isinstance(mutation, tuple) else mutation,
             "recombination": recombination,
             "seed": seed,

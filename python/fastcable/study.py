@@ -416,10 +416,10 @@ def run_study(
                 fit_poses,
                 seed=seed,
                 popsize=cfg.ga_popsize,
-                maxiter=cfg.ga_maxiter,
+                max_iterations=cfg.ga_maxiter,
                 bound_mm=cfg.ga_bound_mm,
                 eps0_mm=cfg.eps0_mm,
-                tol=cfg.ga_tol,
+                rtol=cfg.ga_tol,
                 progress=lambda k, f: adv(1, f"best {f:.4f} mm"),
             )
         fits["ga"] = ga

@@ -351,8 +351,10 @@ fn catenary_shape<'py>(
 }
 
 /// End tensions, tangent angles and stretched length of cables under given
-/// end forces. Returns (T_A, T_B, angle_A, angle_B, stretched_length).
+/// end forces. Returns (T_A, T_B, angle_A, angle_B, stretched_length,
+/// status); without `raise_errors` a failed cable's values are NaN.
 #[pyfunction]
+#[pyo3(signature = (horizontal, vertical_a, l0, ea, w, *, raise_errors = true))]
 #[allow(clippy::type_complexity)]
 fn catenary_ends<'py>(
     py: Python<'py>,
@@ -361,7 +363,15 @@ fn catenary_ends<'py>(
     l0: PyReadonlyArray1<'py, f64>,
     ea: PyReadonlyArray1<'py, f64>,
     w: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Array1<'py>, Array1<'py>, Array1<'py>, Array1<'py>, Array1<'py>)> {
+    raise_errors: bool,
+) -> PyResult<(
+    Array1<'py>,
+    Array1<'py>,
+    Array1<'py>,
+    Array1<'py>,
+    Array1<'py>,
+    Bound<'py, PyArray1<i8>>,
+)> {
     let (hh, va, l, e, ww) = (
         slice(&horizontal, "H")?,
         slice(&vertical_a, "V_A")?,
@@ -370,29 +380,41 @@ fn catenary_ends<'py>(
         slice(&w, "w")?,
     );
     let n = hh.len();
-    let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    for i in 0..n {
+    let one = |i: usize| -> Result<[f64; 5], CableError> {
         let f = catenary::EndForces {
             horizontal: hh[i],
             vertical_a: va[i],
         };
         let c = Cable { ea: e[i], w: ww[i] };
-        catenary::shape(f, l[i], c).map_err(|err| to_pyerr(py, &err, Some(i)))?;
+        catenary::shape(f, l[i], c)?;
         let t = catenary::end_tensions(f, l[i], c);
-        out[0][i] = t.tension_a;
-        out[1][i] = t.tension_b;
-        out[2][i] = t.angle_a;
-        out[3][i] = t.angle_b;
-        out[4][i] = catenary::stretched_length(f, l[i], c);
-        if !(0..5).all(|k| out[k][i].is_finite()) {
-            let e = CableError::InvalidInput {
+        let v = [
+            t.tension_a,
+            t.tension_b,
+            t.angle_a,
+            t.angle_b,
+            catenary::stretched_length(f, l[i], c),
+        ];
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(v)
+        } else {
+            Err(CableError::InvalidInput {
                 name: "H",
                 value: hh[i],
                 reason: "the end tensions or stretched length leave floating point range",
-            };
-            return Err(to_pyerr(py, &e, Some(i)));
+            })
         }
-    }
+    };
+    let rows: Vec<Result<[f64; 5], CableError>> = (0..n).map(one).collect();
+    let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut i = 0;
+    let status = each_row(py, &rows, raise_errors, |r| {
+        let v = r.copied().unwrap_or([f64::NAN; 5]);
+        for (column, x) in out.iter_mut().zip(v) {
+            column[i] = x;
+        }
+        i += 1;
+    })?;
     let [a, b, c, d, s] = out;
     Ok((
         PyArray1::from_vec(py, a),
@@ -400,6 +422,7 @@ fn catenary_ends<'py>(
         PyArray1::from_vec(py, c),
         PyArray1::from_vec(py, d),
         PyArray1::from_vec(py, s),
+        PyArray1::from_vec(py, status),
     ))
 }
 
