@@ -128,3 +128,39 @@ def test_both_fits_name_their_bounds_alike() -> None:
         params = inspect.signature(fit).parameters
         assert "max_iterations" in params and "rtol" in params, fit.__name__
         assert "maxiter" not in params and "tol" not in params, fit.__name__
+
+
+@pytest.mark.parametrize("missing", ["matplotlib", "rich"])
+def test_the_report_extras_are_optional_and_named_when_missing(
+    missing: str, monkeypatch: pytest.MonkeyPatch, tmp_path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import sys
+
+    from fastcable import cli
+
+    monkeypatch.setitem(sys.modules, missing, None)  # `import missing` now fails
+    rc = cli.main(["reproduce", "--quick", "-o", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 1 and err.count("\n") == 1
+    assert missing in err and 'pip install "fastcable[report]"' in err
+    assert not (tmp_path / "report.md").exists()
+    # the library itself works on without them
+    assert fc.fast_model().ik(CENTRE).lengths.shape == (6,)
+    if missing == "rich":
+        with pytest.raises(ImportError, match="rich"):
+            fc.run_study(quick=True, progress=True)
+
+
+def test_the_library_imports_and_solves_without_the_report_extras() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['matplotlib'] = None; sys.modules['rich'] = None\n"
+        "import fastcable as fc\n"
+        "from fastcable import cli\n"
+        "assert fc.fast_model().tracker().ik([0, 0, 8.4, 0, 0, 0]).shape == (6,)\n"
+        "assert cli.main(['ik', '0', '0', '8.4', '0', '0', '0']) == 0\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr

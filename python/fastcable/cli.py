@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from fastcable._core import __version__
 from fastcable._errors import ConvergenceError
+from fastcable._extras import require
 from fastcable.manipulator import Manipulator, fast_model, load_model
 from fastcable.workspace import CROWN_RADIUS, workspace_from_config
 
@@ -363,6 +364,7 @@ def _cmd_fk(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int
 # reproduce
 # ---------------------------------------------------------------------------
 def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    require("fastcable reproduce", "matplotlib", "rich")
     from fastcable.report import write_report
     from fastcable.study import STRATEGIES, run_study
 
@@ -448,7 +450,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _UsageError as exc:
         print(f"fastcable {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except (ValueError, ConvergenceError, OSError) as exc:
+    except (ValueError, ConvergenceError, OSError, ImportError) as exc:
         print(f"fastcable {args.command}: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

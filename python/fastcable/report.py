@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from fastcable._core import __version__
+from fastcable._extras import require
 from fastcable.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
 from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
 from fastcable.trajectories import PAPER_MEASURED_RMS_MM
@@ -578,6 +579,7 @@ def write_report(
     t0 = time.perf_counter()
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    require("the report's figures", "matplotlib")
     from fastcable.plots import save_all  # matplotlib is imported only when drawing
 
     figs = save_all(result, out_dir, on_figure=on_figure)

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fastcable._extras import require
 from fastcable.compensation import (
     PAPER,
     Fit,
@@ -231,6 +232,7 @@ class _Progress:
         if not self.enabled:
             yield self
             return
+        require("progress bars (progress=True)", "rich")
         from rich.console import Console
         from rich.progress import (
             BarColumn,
@@ -362,7 +364,8 @@ def run_study(
     seed : int
         Seeds the samples and the GA; the same seed gives the same result.
     progress : bool
-        Show progress bars on stderr (rich).
+        Show progress bars on stderr (rich, one of the report extras:
+        ``ImportError`` without it).
     config : StudyConfig, optional
         Sizes and options; overrides ``quick``.
 
