@@ -4,8 +4,9 @@ On the FAST 40 m model, along a seeded trajectory of ``--n`` poses (a
 Lissajous path over the default workspace, 1 cm / 10 mrad apart at most),
 times in one run, side by side:
 
-* the batch: ``robot.ik(poses)`` and ``robot.fk(lengths, guess=poses)`` on
-  one thread (``RAYON_NUM_THREADS=1``, set here), per pose: the solve itself;
+* the batch: ``robot.ik(poses)`` and ``robot.fk(lengths, guess=previous)``
+  of the first 5000 poses on one thread (``RAYON_NUM_THREADS=1``, set here),
+  per pose: the solve with the batch's own bookkeeping;
 * single calls: ``robot.ik(q)``, ``robot.fk(l, guess=q_prev)``, per call;
 * the tracker: ``trk.ik(q, out=...)``, ``trk.fk(l, out=...)`` (FK from the
   previous pose), per call;
@@ -111,7 +112,9 @@ def main() -> None:
     us = 1e6
 
     rows: list[tuple[str, float, float, float]] = []  # name, batch, single, tracker (s per pose)
-    batch_ik = per_call(lambda: robot.ik(poses), n, reps)
+    # batches of 5000 poses: larger ones add the cost of their outputs' memory
+    chunk = min(n, 5000)
+    batch_ik = per_call(lambda: robot.ik(poses[:chunk]), chunk, reps)
     rows_q = list(poses)  # the poses as the loop would hold them, one (6,) array each
     rows_l = list(lengths)
     rows_prev = list(np.vstack([poses[:1], poses[:-1]]))
@@ -131,7 +134,8 @@ def main() -> None:
     tracker_ik = per_call(tracker_ik_pass, n, reps)
     rows.append(("catenary IK", batch_ik, single_ik, tracker_ik))
 
-    batch_fk = per_call(lambda: robot.fk(lengths, guess=np.array(rows_prev)), n, reps)
+    previous = np.array(rows_prev[:chunk])
+    batch_fk = per_call(lambda: robot.fk(lengths[:chunk], guess=previous), chunk, reps)
 
     def single_fk_pass() -> None:
         for lk, q in zip(rows_l, rows_prev, strict=True):
