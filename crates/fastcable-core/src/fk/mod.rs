@@ -174,17 +174,25 @@ fn catenary_first(
         };
         match coupled {
             Ok(()) => {
-                // The warm starts at the answer's (canonical) pose.
-                let geometry = &mut data.ik.geometry;
-                cable_geometry_into(model, &out.pose, geometry);
+                // The warm starts at the answer's (canonical) pose: the last
+                // Newton evaluation's where that is the pose itself.
+                let reuse = out.pose == data.coupled.pose;
+                if !reuse {
+                    cable_geometry_into(model, &out.pose, &mut data.ik.geometry);
+                }
                 for (i, w) in data.warm.iter_mut().enumerate() {
                     let f = out.forces[i];
-                    let ev = catenary_map_total(&model.cables()[i], f, lengths[i]);
-                    let (_, gain) = catenary_jacobian(&geometry[i], f, &ev);
+                    let (g, ev) = if reuse {
+                        (&data.coupled.geometry[i], data.coupled.evals[i])
+                    } else {
+                        let g = &data.ik.geometry[i];
+                        (g, catenary_map_total(&model.cables()[i], f, lengths[i]))
+                    };
+                    let (_, gain) = catenary_jacobian(g, f, &ev);
                     *w = Some(WarmStart {
                         forces: f,
-                        span: geometry[i].span,
-                        height: geometry[i].height,
+                        span: g.span,
+                        height: g.height,
                         gain,
                     });
                 }
