@@ -4,8 +4,9 @@
 //! elastic-catenary solve of a FAST-size cable (cold, from the built-in
 //! guesses), catenary and line IK of one pose, catenary and line FK of one
 //! length set, the same for the shipped 8-cable CoGiRo (with and without
-//! its pulleys) and for FAST over 0.15 m pulleys, and a 10^5-pose catenary
-//! IK batch on 1 and on 2 threads.
+//! its pulleys) and for FAST over 0.15 m pulleys, the wrench-feasibility
+//! margin of one pose, and a 10^5-pose catenary IK batch on 1 and on 2
+//! threads.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -13,7 +14,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fastcable_core::{
-    batch, catenary, fk, ik, Cable, CableModel, Data, FkSolution, IkSolution, KinematicsOptions, Manipulator, Pose,
+    batch, catenary, feasibility, fk, ik, Cable, CableModel, Data, FkSolution, IkSolution, KinematicsOptions,
+    Manipulator, Pose,
 };
 
 fn workspace_poses(n: usize) -> Vec<Pose> {
@@ -191,5 +193,46 @@ fn general_robots(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, single_cable, kinematics, general_robots, scaling);
+/// Wrench-feasibility margins of one pose: FAST (six cables, both cable
+/// models) with limits, CoGiRo's line model (the LP over 8 cables).
+fn feasibility(c: &mut Criterion) {
+    let opts = KinematicsOptions::default();
+    let fast = {
+        let m = Manipulator::fast();
+        let cables = m.cables().iter().map(|c| c.with_limits(300.0, 1100.0)).collect();
+        Manipulator::new(cables, m.mass(), m.gravity(), *m.home()).unwrap()
+    };
+    let path = std::path::Path::new(fastcable_benches::MODELS).join("cogiro.toml");
+    let cogiro = fastcable_benches::load_model(&path).unwrap();
+    let cases: [(&str, &Manipulator, CableModel, Pose); 3] = [
+        (
+            "wrench_margin_line_pose",
+            &fast,
+            CableModel::Line,
+            [1.2, -0.7, 8.9, 0.02, -0.03, 0.01],
+        ),
+        (
+            "wrench_margin_catenary_pose",
+            &fast,
+            CableModel::Catenary,
+            [1.2, -0.7, 8.9, 0.02, -0.03, 0.01],
+        ),
+        (
+            "wrench_margin_line_pose_cogiro",
+            &cogiro,
+            CableModel::Line,
+            [0.5, -0.3, 2.2, 0.02, -0.01, 0.03],
+        ),
+    ];
+    for (name, m, kind, q) in cases {
+        let free = feasibility::without_limits(m).unwrap();
+        let mut data = Data::new(m);
+        let mut out = IkSolution::new(m);
+        c.bench_function(name, |b| {
+            b.iter(|| feasibility::wrench_margin(m, &free, kind, black_box(&q), &mut data, &opts, &mut out))
+        });
+    }
+}
+
+criterion_group!(benches, single_cable, kinematics, general_robots, feasibility, scaling);
 criterion_main!(benches);

@@ -126,6 +126,15 @@ class Model:
         max_iterations: int,
         raise_errors: bool,
     ) -> tuple[_F, _F, _F, _F, _F, _U, _F, _S]: ...
+    def wrench_margin(
+        self,
+        poses: _F,
+        cable: str,
+        *,
+        tolerance: float,
+        max_iterations: int,
+        raise_errors: bool,
+    ) -> tuple[_F, _S]: ...
     def stiffness(
         self,
         poses: _F,

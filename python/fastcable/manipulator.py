@@ -44,7 +44,16 @@ from fastcable.config import (
     with_overrides,
 )
 
-__all__ = ["FkResult", "IkResult", "Manipulator", "Tracker", "fast_model", "load_model", "models"]
+__all__ = [
+    "FkResult",
+    "IkResult",
+    "Manipulator",
+    "Tracker",
+    "WrenchFeasibility",
+    "fast_model",
+    "load_model",
+    "models",
+]
 
 Tracker = _core.Tracker
 
@@ -183,6 +192,29 @@ class FkResult(_FromCore):
         return np.asarray(self.status == 0)
 
     ok = converged
+
+
+@dataclass(frozen=True)
+class WrenchFeasibility:
+    """Whether the cables can hold the platform at poses within their tension limits.
+
+    Attributes
+    ----------
+    feasible : ndarray of bool, () or (n,)
+        ``margin >= 0``: the poses IK solves.
+    margin : ndarray, () or (n,)
+        The largest, over every admissible force distribution (for six
+        cables the only one), of the smallest distance of any cable's lowest
+        tension above its ``tension_min`` and highest tension below its
+        ``tension_max`` (N); ``-inf`` where no catenary can hold the pose
+        (a cable would push or sag to the ground), NaN in failed rows.
+    status : ndarray of int8
+        0 where determined, else a code of ``fastcable.STATUS`` (``on_error="mask"``).
+    """
+
+    feasible: npt.NDArray[np.bool_]
+    margin: Float
+    status: npt.NDArray[np.int8]
 
 
 class Manipulator:
@@ -468,6 +500,49 @@ class Manipulator:
             tolerance=tol,
             max_iterations=its_max,
             distribution=check_distribution(distribution),
+        )
+
+    def wrench_feasible(
+        self,
+        poses: npt.ArrayLike,
+        cable: CableName = "catenary",
+        *,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
+        max_iterations: int = 60,
+    ) -> WrenchFeasibility:
+        """Wrench feasibility of ``poses`` (6,) or (n, 6): ``feasible`` and ``margin`` (N).
+
+        The line model's margin is the linear program over the distributions
+        (the unique tensions for six cables), solved exactly by the simplex
+        method; the catenary's, for six cables, is that of the unique
+        catenary distribution with each cable's lowest and highest tension.
+        The catenary of robots of more than six cables is not available yet
+        (``ValueError``). ``feasible`` is where :meth:`ik` succeeds.
+
+        Parameters
+        ----------
+        poses : array_like, (6,) or (n, 6)
+            Poses (m, rad).
+        cable : {"catenary", "line"}
+            Cable model.
+        on_error, tolerance, max_iterations
+            As for :meth:`ik`.
+        """
+        q, single = as_rows6(poses, "poses")
+        tol, its_max = check_options(tolerance, max_iterations)
+        margin, status = self._core.wrench_margin(
+            q,
+            check_cable(cable),
+            tolerance=tol,
+            max_iterations=its_max,
+            raise_errors=raise_errors(on_error),
+        )
+        feasible = np.asarray(margin >= 0.0)
+        return WrenchFeasibility(
+            feasible=_out(feasible, single),
+            margin=_out(margin, single),
+            status=_out(status, single),
         )
 
     def stiffness(

@@ -12,6 +12,7 @@
 use crate::catenary::{self, Cable, EndForces, Solution, SolverOptions};
 use crate::data::Data;
 use crate::error::{CableError, Result};
+use crate::feasibility;
 use crate::fk::{fk_into, FkSolution};
 use crate::force::CableModel;
 use crate::ik::{ik_into, IkSolution};
@@ -417,6 +418,31 @@ pub fn stiffness_batch(
             } else {
                 row.copy_from_slice(stiffness(model, kind, &poses[i], l, data, opts)?.as_flattened());
             }
+            Ok(Report::default())
+        },
+    ))
+}
+
+/// The wrench-feasibility margins (N) of many poses: rows of one value
+/// (see [`crate::feasibility`]).
+///
+/// # Errors
+/// Those of [`feasibility::without_limits`] (none for a valid model).
+pub fn wrench_margin_batch(
+    model: &Manipulator,
+    kind: CableModel,
+    poses: &[Pose],
+    opts: &KinematicsOptions,
+) -> Result<Rows> {
+    opts.validate()?;
+    let free = feasibility::without_limits(model)?;
+    Ok(run_rows(
+        poses.len(),
+        1,
+        || (Data::new(model), IkSolution::new(model)),
+        |(data, out), i, row| {
+            data.reset();
+            row[0] = feasibility::wrench_margin(model, &free, kind, &poses[i], data, opts, out)?;
             Ok(Report::default())
         },
     ))

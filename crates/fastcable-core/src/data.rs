@@ -34,6 +34,30 @@ pub struct Data {
     pub(crate) ik: IkScratch,
     /// The distribution QP's multipliers of the last solve (its warm start).
     pub(crate) multipliers: Option<Vector6<f64>>,
+    /// The wrench-feasibility LP's problem and tableau.
+    pub(crate) lp: LpData,
+}
+
+/// A linear program's A (row-major), b, c and the simplex's scratch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LpData {
+    pub(crate) a: Vec<f64>,
+    pub(crate) b: Vec<f64>,
+    pub(crate) c: Vec<f64>,
+    pub(crate) scratch: crate::lp::LpScratch,
+}
+
+impl LpData {
+    /// Room for the margin LP of m cables: 6 + m rows, 2 m + 2 columns.
+    fn sized(m: usize) -> Self {
+        let (rows, cols) = (6 + m, 2 * m + 2);
+        Self {
+            a: Vec::with_capacity(rows * cols),
+            b: Vec::with_capacity(rows),
+            c: Vec::with_capacity(cols),
+            scratch: crate::lp::LpScratch::sized(rows, cols),
+        }
+    }
 }
 
 /// A cable's last solution and its sensitivity, to predict the forces at a
@@ -225,6 +249,7 @@ impl Data {
                 free: vec![(0.0, [0.0, 0.0, 1.0]); m],
             },
             multipliers: None,
+            lp: LpData::sized(m),
         }
     }
 

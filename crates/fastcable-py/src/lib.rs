@@ -806,6 +806,34 @@ impl Model {
         Ok((poses, hh, va, exits, wraps, its, res, status))
     }
 
+    /// Wrench-feasibility margins (n,) (N) of poses (n, 6), and the status
+    /// codes: raises for the first failed row when `raise_errors`, else NaN.
+    #[pyo3(signature = (poses, cable, *, tolerance, max_iterations, raise_errors))]
+    #[allow(clippy::type_complexity)]
+    fn wrench_margin<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+        max_iterations: u32,
+        raise_errors: bool,
+    ) -> PyResult<(Array1<'py>, Bound<'py, PyArray1<i8>>)> {
+        let kind = parse_model(cable)?;
+        let q = rows6(&poses, "poses")?;
+        let opts = options(tolerance, max_iterations, "min_norm")?;
+        let model = &self.inner;
+        let rows = py
+            .detach(|| batch::wrench_margin_batch(model, kind, q, &opts))
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        let (mut blocks, _, _, status) = split_rows(py, &rows, &[1], raise_errors)?;
+        let margin = blocks
+            .pop()
+            .ok_or_else(|| PyRuntimeError::new_err("margin rows have one block"))?
+            .reshape([q.len()])?;
+        Ok((margin, status))
+    }
+
     /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and
     /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead. The
     /// cables' solves close to `tolerance` of their chords; failed rows raise

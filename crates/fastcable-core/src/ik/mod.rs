@@ -10,6 +10,7 @@ mod catenary;
 mod line;
 mod redundant;
 
+pub(crate) use catenary::free_length as free_length_of;
 pub use catenary::ik_catenary;
 pub use line::ik_line;
 

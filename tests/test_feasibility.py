@@ -1,0 +1,127 @@
+"""Wrench feasibility: the margin of a pose's tensions inside their limits.
+
+The line model's margin is checked against ``scipy.optimize.linprog`` (HiGHS)
+on the same linear program written here, on both shipped models; the
+feasibility against IK's own verdict near the boundary, both cable models.
+"""
+
+from __future__ import annotations
+
+import fastcable as fc
+import numpy as np
+import pytest
+import reference as ref
+from scipy.optimize import linprog
+
+G = 9.81
+
+
+def cogiro_fixed() -> fc.Manipulator:
+    """CoGiRo with its cables fixed at the pulley entry points (the tests' wrench
+    matrix knows no pulleys)."""
+    cfg, _ = fc.config.model_config("cogiro")
+    del cfg["cable"]["pulley"]
+    return fc.Manipulator.from_dict(cfg)
+
+
+def fast_limited() -> fc.Manipulator:
+    return fc.fast_model(tension_min=300.0, tension_max=1100.0)
+
+
+ROBOTS = {"cogiro": cogiro_fixed, "fast-40m": fast_limited}
+CENTRES = {"cogiro": (0.0, 0.0, 2.5, 0, 0, 0), "fast-40m": (0.0, 0.0, 8.9, 0, 0, 0)}
+SPREAD = {"cogiro": (5.0, 1.5, 0.2), "fast-40m": (2.5, 0.6, 0.08)}
+
+
+def poses(rng: np.random.Generator, n: int, centre, radius: float, dz: float, tilt: float):
+    q = np.tile(np.asarray(centre, dtype=float), (n, 1))
+    q[:, :2] += rng.uniform(-radius, radius, (n, 2))
+    q[:, 2] += rng.uniform(-dz, dz, n)
+    q[:, 3:] += rng.uniform(-tilt, tilt, (n, 3))
+    return q
+
+
+def linprog_margin(robot: fc.Manipulator, q) -> float:
+    """max s subject to W T = m g e_z, t_min + s <= T <= t_max - s, by HiGHS."""
+    w_mat, _ = ref.line_wrench_matrix(robot.towers, robot.attachments, q)
+    m = robot.n_cables
+    f = np.array([0, 0, robot.mass * robot.gravity, 0, 0, 0])
+    lo, hi = robot.tension_min, robot.tension_max
+    a_ub, b_ub = [], []
+    for i in range(m):
+        row = np.zeros(m + 1)
+        row[i], row[m] = -1.0, 1.0  # -T_i + s <= -lo_i
+        a_ub.append(row)
+        b_ub.append(-lo[i])
+        if np.isfinite(hi[i]):
+            row = np.zeros(m + 1)
+            row[i], row[m] = 1.0, 1.0  # T_i + s <= hi_i
+            a_ub.append(row)
+            b_ub.append(hi[i])
+    c = np.zeros(m + 1)
+    c[m] = -1.0
+    res = linprog(
+        c,
+        A_ub=np.array(a_ub),
+        b_ub=np.array(b_ub),
+        A_eq=np.hstack([w_mat, np.zeros((6, 1))]),
+        b_eq=f,
+        bounds=[(None, None)] * (m + 1),
+        method="highs",
+        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    )
+    assert res.status == 0, res.message
+    return float(res.x[m])
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_line_margin_matches_scipy_linprog(name: str) -> None:
+    robot = ROBOTS[name]()
+    q = poses(np.random.default_rng(5), 60, CENTRES[name], *SPREAD[name])
+    got = robot.wrench_feasible(q, "line")
+    want = np.array([linprog_margin(robot, p) for p in q])
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(got.feasible, got.margin >= 0)
+    # both signs occur over these poses
+    assert (want > 1.0).any() and (want < -1.0).any()
+
+
+@pytest.mark.parametrize(
+    ("name", "cable"), [("cogiro", "line"), ("fast-40m", "line"), ("fast-40m", "catenary")]
+)
+def test_feasible_exactly_where_ik_succeeds(name: str, cable: str) -> None:
+    robot = ROBOTS[name]()
+    # the catenary's tower-end tensions leave it a smaller feasible set
+    spread = (1.5, 0.4, 0.03) if cable == "catenary" else SPREAD[name]
+    q = poses(np.random.default_rng(11), 10_000, CENTRES[name], *spread)
+    ws = robot.wrench_feasible(q, cable)
+    ik = robot.ik(q, cable, on_error="mask")
+    clear = np.abs(ws.margin) > 1e-6  # ties at the boundary go either way
+    assert np.array_equal(ws.feasible[clear], ik.status[clear] == 0)
+    # near the boundary: a good share of both verdicts
+    assert 0.1 < ws.feasible.mean() < 0.9
+    if cable == "catenary":
+        # the catenary's margin is that of its own tensions: at the tower end
+        # the tension exceeds the platform end's by about the cable's weight
+        ok = ik.status == 0
+        t_b = np.hypot(ik.H[ok], ik.V_A[ok] + robot.w * ik.lengths[ok])
+        t_a = ik.tension[ok]
+        lo, hi = robot.tension_min, robot.tension_max
+        want = np.minimum(np.min(t_a - lo, axis=1), np.min(hi - np.maximum(t_a, t_b), axis=1))
+        np.testing.assert_allclose(ws.margin[ok], want, rtol=1e-9, atol=1e-6)
+
+
+def test_single_poses_masks_and_what_is_not_available() -> None:
+    robot = fast_limited()
+    one = robot.wrench_feasible([0.0, 0.0, 8.9, 0, 0, 0])
+    assert one.margin.shape == () and bool(one.feasible) and one.status == 0
+    bad = robot.wrench_feasible([[np.nan, 0, 8.9, 0, 0, 0], [0, 0, 8.9, 0, 0, 0]], on_error="mask")
+    assert bad.status[0] != 0 and np.isnan(bad.margin[0]) and not bad.feasible[0]
+    assert bad.status[1] == 0 and bad.feasible[1]
+    with pytest.raises(ValueError, match="poses"):
+        robot.wrench_feasible([np.nan, 0, 8.9, 0, 0, 0])
+    # a pose no catenary holds (a cable would push): -inf, not an error
+    far = robot.wrench_feasible([6.0, 0.0, 8.9, 0, 0, 0], "catenary")
+    assert far.margin == -np.inf and not far.feasible
+    with pytest.raises(ValueError, match="more than six cables"):
+        cogiro_fixed().wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], "catenary")
