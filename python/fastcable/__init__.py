@@ -10,6 +10,7 @@ paper's compensation polynomial are here too, for comparison.
 >>> fk = robot.fk(ik.lengths, cable="catenary")
 """
 
+from fastcable import reach
 from fastcable._core import __version__
 from fastcable._errors import (
     STATUS,
@@ -100,5 +101,6 @@ __all__ = [
     "models",
     "paper_trajectories",
     "pose_errors",
+    "reach",
     "run_study",
 ]

@@ -1,0 +1,84 @@
+"""The wrench-feasible workspace: grid margins, the ray boundary, trajectories."""
+
+from __future__ import annotations
+
+import fastcable as fc
+import numpy as np
+import pytest
+from fastcable import reach
+
+
+def limited() -> fc.Manipulator:
+    return fc.fast_model(tension_min=300.0, tension_max=1100.0)
+
+
+def test_grid_margins_are_the_poses_margins() -> None:
+    robot = limited()
+    x, y, z = np.linspace(-2, 2, 9), np.linspace(-2, 2, 7), np.linspace(8.4, 9.4, 5)
+    g = reach.margin_grid(robot, x, y, z, cable="line", orientation=(0.0, 0.02, 0.0))
+    assert g.margin.shape == (9, 7, 5)
+    i, j, k = 3, 5, 2
+    want = robot.wrench_feasible([x[i], y[j], z[k], 0.0, 0.02, 0.0], "line").margin
+    assert g.margin[i, j, k] == want
+    cell = (x[1] - x[0]) * (y[1] - y[0]) * (z[1] - z[0])
+    assert g.volume_m3 == pytest.approx(g.feasible.sum() * cell)
+    with pytest.raises(ValueError, match="x"):
+        reach.margin_grid(robot, [1.0], y, z)
+
+
+def test_ray_boundary_agrees_with_a_fine_grid() -> None:
+    """Bisection along 400 rays and a grid of 5 cm cells find the same region:
+    the ray points sit on the boundary to the bisection's tolerance, and the
+    volumes agree to the grid's resolution over the boundary's area."""
+    robot = limited()
+    centre = np.array([0.0, 0.0, 8.9])
+    radius = 2.0  # the region within this ball of the centre
+    b = reach.boundary_rays(robot, centre, max_radius=radius, rays=400, cable="line", tol=1e-4)
+    cut = b.radii < radius
+    assert cut.any() and (~cut).any()  # the ball cuts the region, and the region the ball
+    eps = 2e-4
+    zeros = np.zeros((cut.sum(), 3))
+    dirs, r = b.directions[cut], b.radii[cut]
+    just_in = robot.wrench_feasible(np.hstack([centre + (r - eps)[:, None] * dirs, zeros]), "line")
+    just_out = robot.wrench_feasible(np.hstack([centre + (r + eps)[:, None] * dirs, zeros]), "line")
+    assert just_in.feasible.all() and not just_out.feasible.any()
+    h = 0.05
+    axes = [np.arange(centre[k] - radius - h, centre[k] + radius + 2 * h, h) for k in range(3)]
+    g = reach.margin_grid(robot, *axes, cable="line")
+    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    in_ball = np.linalg.norm(mesh - centre, axis=-1) <= radius
+    grid_volume = np.count_nonzero(g.feasible & in_ball) * h**3
+    p, q, s = (b.points[b.triangles[:, k]] for k in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(q - p, s - p), axis=1).sum()
+    # the grid's cells straddle the boundary by up to half a diagonal; the
+    # mesh's flat faces cut the curved boundary's chords by about r dtheta^2 / 8
+    tolerance = area * (h * np.sqrt(3) / 2 + 0.01)
+    assert abs(grid_volume - b.volume_m3) <= tolerance, (grid_volume, b.volume_m3, tolerance)
+    # the faces point outward: the volume is positive, and the outward
+    # normals of a closed mesh sum to zero
+    normals = np.cross(q - p, s - p)
+    assert b.volume_m3 > 0 and np.abs(normals.sum(axis=0)).max() < 1e-9 * np.abs(normals).sum()
+
+
+def test_catenary_boundary_and_orientation_rule() -> None:
+    robot = limited()
+    rule = lambda p: fc.workspace.lean_orientation(p, tilt_per_radius=np.radians(6.0) / 2.0)  # noqa: E731
+    b = reach.boundary_rays(
+        robot, [0.0, 0.0, 8.9], max_radius=3.0, rays=64, cable="catenary", orientation=rule
+    )
+    poses = np.hstack([b.points, rule(b.points)])
+    inner = np.hstack([b.points - 1e-3 * b.directions, rule(b.points - 1e-3 * b.directions)])
+    assert robot.wrench_feasible(inner, "catenary").feasible[b.radii < 3.0].all()
+    assert np.isfinite(robot.wrench_feasible(poses, "catenary").margin[b.radii < 3.0]).any()
+    with pytest.raises(ValueError, match="centre"):
+        reach.boundary_rays(robot, [0.0, 0.0, 30.0], max_radius=1.0)
+
+
+def test_trajectory_margin_finds_the_first_infeasible_sample() -> None:
+    robot = limited()
+    t = np.linspace(0.0, 1.0, 201)
+    poses = np.column_stack([4.0 * t, 0 * t, 8.9 + 0 * t, 0 * t, 0 * t, 0 * t])
+    margin, first = reach.trajectory_margin(robot, poses, cable="catenary")
+    assert first is not None and margin[first] < 0 and np.all(margin[:first] >= 0)
+    ok, none = reach.trajectory_margin(robot, poses[:5], cable="catenary")
+    assert none is None and ok.shape == (5,)
