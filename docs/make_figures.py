@@ -1,10 +1,12 @@
 """Figures of the README that the study's report does not make.
 
-python docs/make_figures.py      # writes docs/figures/cogiro_tensions.png
+python docs/make_figures.py      # writes docs/figures/cogiro_tensions.png and fast_workspace.png
 """
 
 from __future__ import annotations
 
+import shutil
+import tempfile
 from pathlib import Path
 
 import fastcable as fc
@@ -32,5 +34,18 @@ def cogiro_tensions() -> Path:
     )
 
 
+def fast_workspace() -> Path:
+    """FAST's wrench-feasible workspace, vertical section through the home
+    pose: the catenary's margin with the line and catenary boundaries."""
+    from fastcable.workspace_report import write_workspace_report
+
+    with tempfile.TemporaryDirectory() as tmp:
+        report = write_workspace_report(fc.fast_model(), tmp, name="fast-40m")
+        path = OUT / "fast_workspace.png"
+        shutil.copyfile(report.figures["vertical"], path)
+    return path
+
+
 if __name__ == "__main__":
     print(cogiro_tensions())
+    print(fast_workspace())

@@ -82,3 +82,28 @@ def test_trajectory_margin_finds_the_first_infeasible_sample() -> None:
     assert first is not None and margin[first] < 0 and np.all(margin[:first] >= 0)
     ok, none = reach.trajectory_margin(robot, poses[:5], cable="catenary")
     assert none is None and ok.shape == (5,)
+
+
+def test_workspace_report_for_both_models(tmp_path) -> None:
+    import json
+
+    from fastcable import cli
+
+    out = tmp_path / "fast"
+    assert cli.main(["workspace", "--grid", "15", "-o", str(out), "--quiet"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert set(res["volumes_m3"]) == {"line", "catenary"}
+    assert set(res["only_one_feasible_m3"]) == {"line only", "catenary only"}
+    assert all(v >= 0 for v in res["volumes_m3"].values())
+    assert (out / "margin_horizontal.png").stat().st_size > 0
+    assert (out / "margin_vertical.png").stat().st_size > 0
+    assert "line" in (out / "report.md").read_text()
+    # the eight-cable robot: the line model, and the catenary said to be unavailable
+    out8 = tmp_path / "cogiro"
+    assert (
+        cli.main(["workspace", "--model", "cogiro", "--grid", "9", "-o", str(out8), "--quiet"]) == 0
+    )
+    res8 = json.loads((out8 / "results.json").read_text())
+    assert set(res8["volumes_m3"]) == {"line"} and res8["skipped_cable_models"] == ["catenary"]
+    assert "not available yet" in (out8 / "report.md").read_text()
+    assert cli.main(["workspace", "--grid", "2", "-o", str(out), "--quiet"]) == 2

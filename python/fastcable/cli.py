@@ -6,6 +6,7 @@
     fastcable ik -i POSES.csv ...
     fastcable fk L1 ... Lm [--guess X Y Z A B G] ...
     fastcable fk -i LENGTHS.csv ...
+    fastcable workspace [--model NAME | --config FILE] [--cable both|catenary|line] [-o DIR]
 
 ``-i/--input`` names what is read, ``--format`` and ``-o/--output`` what is
 written. Usage errors (unknown options, a wrong count of numbers) exit with
@@ -32,6 +33,7 @@ from typing import Any, TextIO
 import numpy as np
 import numpy.typing as npt
 
+from fastcable._arrays import CableName
 from fastcable._core import __version__
 from fastcable._errors import ConvergenceError
 from fastcable._extras import require
@@ -61,6 +63,7 @@ examples:
   fastcable ik -i poses.csv --format csv      many poses, CSV out
   fastcable ik 0.5 -0.3 2.2 0 0 0 --model cogiro   another robot
   fastcable fk 21.8 21.8 21.8 21.8 21.8 21.8  where the platform hangs
+  fastcable workspace --model cogiro          where the robot can hold its platform
 
 units: SI (m, N, rad; degrees with --deg). Poses are x y z alpha beta gamma
 with R = Rz(gamma) Ry(beta) Rx(alpha); cables are numbered 1..m in the
@@ -175,6 +178,38 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DEG",
         help="lean at the largest radius (deg; FAST: 6.0)",
     )
+
+    wsp = sub.add_parser(
+        "workspace",
+        help="map where the robot can hold its platform, line model against catenary",
+        description=textwrap.fill(
+            "Map the wrench-feasible workspace (every cable within its tension limits) on a "
+            "grid over the robot's frame at the home orientation, for the line model and the "
+            "catenary: their volumes, the volume only one calls feasible, and a horizontal and "
+            "a vertical cross section of the margin with both boundaries. Writes report.md, "
+            "results.json and figures into DIR.",
+            width=80,
+        ),
+        formatter_class=_Formatter,
+    )
+    wsp.add_argument(
+        "-o",
+        "--output",
+        metavar="DIR",
+        default="fastcable-workspace",
+        help="output directory (default: %(default)s)",
+    )
+    wsp.add_argument(
+        "--cable",
+        choices=("both", "catenary", "line"),
+        default="both",
+        help="cable models to map (default: %(default)s)",
+    )
+    wsp.add_argument(
+        "--grid", type=int, default=41, metavar="N", help="grid points per axis (default: 41)"
+    )
+    wsp.add_argument("--quiet", action="store_true", help="no progress or summary")
+    _model_options(wsp)
 
     for name, what, count_name in (
         ("ik", "pose", "X Y Z ALPHA BETA GAMMA"),
@@ -425,6 +460,37 @@ def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return 0
 
 
+def _cmd_workspace(args: argparse.Namespace) -> int:
+    require("fastcable workspace", "matplotlib", "rich")
+    from rich.console import Console
+    from rich.progress import Progress, TextColumn, TimeElapsedColumn
+
+    from fastcable.workspace_report import write_workspace_report
+
+    if not 3 <= args.grid <= 401:
+        raise _UsageError(f"--grid must be from 3 to 401, got {args.grid}")
+    robot = _robot(args)
+    name = args.config or args.model
+    cables: tuple[CableName, ...] = ("line", "catenary") if args.cable == "both" else (args.cable,)
+    console = Console(file=sys.stderr)
+    columns = (TextColumn("{task.description}"), TimeElapsedColumn())
+    with Progress(*columns, console=console, disable=args.quiet) as bar:
+        task = bar.add_task("starting", total=None)
+        report = write_workspace_report(
+            robot,
+            args.output,
+            name=name,
+            cables=cables,
+            n=args.grid,
+            progress=lambda step: bar.update(task, description=step),
+        )
+    if not args.quiet:
+        for cable, volume in report.volumes_m3.items():
+            print(f"  {cable}: {volume:.4g} m^3 feasible")
+        print(f"  report: {report.report}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``fastcable`` command with ``argv`` (default ``sys.argv[1:]``); the exit status.
 
@@ -441,6 +507,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "reproduce":
             return _cmd_reproduce(args, args_list)
+        if args.command == "workspace":
+            return _cmd_workspace(args)
         robot = _robot(args)
         run = _cmd_ik if args.command == "ik" else _cmd_fk
         if args.output:
