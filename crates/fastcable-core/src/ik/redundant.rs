@@ -94,15 +94,16 @@ enum Closure {
     /// beside their lengths, each step linearises their closure too (one
     /// evaluation per cable per step, as the six-cable IK).
     Coupled,
-    /// Every cable solved onto its end points before each step: slower, but
-    /// each step's linearisation is taken on the cables' actual curves.
+    /// Every cable that a step left far from its curve (1e-6 of its chord)
+    /// solved back onto its end points before the next: slower, but each
+    /// step's linearisation is taken on (or next to) the cables' curves.
     Solved,
 }
 
 /// The catenary IK of a redundant robot, into `out`: Newton on the KKT
 /// system with the cables' forces as unknowns, and where that fails the
-/// same SQP with every cable solved onto its end points before each step
-/// (both from the line model's answer; `iterations` counts both).
+/// same SQP with the cables solved back onto their end points (both from
+/// the line model's answer; `iterations` counts both, within one budget).
 ///
 /// # Errors
 /// As the line IK ([`CableError::SlackCable`] where no distribution is
