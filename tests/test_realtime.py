@@ -172,3 +172,26 @@ def test_single_pose_calls_from_threads_get_their_own_answers() -> None:
     with ThreadPoolExecutor(4) as pool:
         got = list(pool.map(lambda q: FAST.ik(q).lengths, poses))
     np.testing.assert_array_equal(np.array(got), want)
+
+
+def test_tracker_fk_extrapolates_a_smooth_trajectory() -> None:
+    """The start is the last two poses extrapolated: a step of Newton fewer
+    than from the previous pose, the same answers; a jump falls back to the
+    previous pose."""
+    t = np.linspace(0.0, 1.0, 60)[:, None]
+    path = Q_FAST + np.hstack(
+        [0.4 * np.sin(2 * t), 0.3 * np.cos(2 * t), 0 * t, 0.01 * t, 0 * t, 0 * t]
+    )
+    lengths = FAST.ik(path).lengths
+    trk = FAST.tracker()
+    its_tracker, its_previous = [], []
+    for k in range(len(path)):
+        pose = trk.fk(lengths[k])
+        np.testing.assert_allclose(pose, path[k], atol=1e-9)
+        its_tracker.append(trk.iterations)
+        if k:
+            its_previous.append(FAST.fk(lengths[k], guess=path[k - 1]).iterations)
+    assert np.median(its_tracker[2:]) < np.median(its_previous[1:])
+    # a jump of 30 cm: the extrapolation is not trusted, the answer still right
+    far = FAST.ik(path[-1] + [0.3, 0, 0, 0, 0, 0]).lengths
+    np.testing.assert_allclose(trk.fk(far), path[-1] + [0.3, 0, 0, 0, 0, 0], atol=1e-9)

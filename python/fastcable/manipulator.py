@@ -474,9 +474,10 @@ class Manipulator:
         ``trk.ik(q)`` (q (6,)) returns the lengths (m,), ``trk.fk(lengths)``
         the pose (6,), each filling ``out=`` (a float64 array of that shape)
         when given; ``trk.H``, ``trk.V_A`` (m,), ``trk.iterations`` and
-        ``trk.residual`` describe the last solve. FK starts from the previous
-        call's pose (the default start on the first call, after
-        ``trk.reset()`` and after a failure). The tracker keeps its own
+        ``trk.residual`` describe the last solve. FK starts from the last two
+        calls' poses extrapolated linearly (from the previous pose after one
+        call or a jump of more than 5 cm or 50 mrad; from the default start
+        on the first call, after ``trk.reset()`` and after a failure). The tracker keeps its own
         scratch state (nothing is allocated in Rust per call) and releases
         the GIL while it solves; use one per thread. Errors raise as
         :meth:`ik` and :meth:`fk` do.

@@ -27,8 +27,10 @@ pub(crate) struct Tracker {
     data: Data,
     ik: IkSolution,
     fk: FkSolution,
-    /// The last converged FK pose: the next FK's start.
+    /// The last two converged FK poses, the latest first: the next FK starts
+    /// from their linear extrapolation.
     start: Option<Pose>,
+    before: Option<Pose>,
     last: Last,
 }
 
@@ -47,6 +49,23 @@ fn float_array<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArr
         .cast_into::<PyArray1<f64>>()
         .map(|a| a.readonly())
         .map_err(|_| PyValueError::new_err(format!("{name} must be one row of numbers")))
+}
+
+/// The next FK's start: the last two poses extrapolated linearly (a
+/// trajectory's next sample to second order), the last pose alone after one
+/// call or after a jump (a step of more than 5 cm or 50 mrad).
+fn extrapolate(latest: Option<Pose>, previous: Option<Pose>) -> Option<Pose> {
+    let (a, b) = match (latest, previous) {
+        (Some(a), Some(b)) => (a, b),
+        (a, _) => return a,
+    };
+    let step = |k: usize| (a[k] - b[k]).abs();
+    let smooth = (0..3).all(|k| step(k) <= 0.05) && (3..6).all(|k| step(k) <= 0.05);
+    Some(if smooth {
+        std::array::from_fn(|k| 2.0 * a[k] - b[k])
+    } else {
+        a
+    })
 }
 
 /// `values` into `out` (length checked) or a new array.
@@ -89,6 +108,7 @@ impl Tracker {
             fk: FkSolution::new(&model),
             model,
             start: None,
+            before: None,
             last: Last::None,
         })
     }
@@ -120,9 +140,10 @@ impl Tracker {
     }
 
     /// The equilibrium pose (6,) on cables of unstrained `lengths` (m,),
-    /// from the previous call's pose (the model's default start on the
-    /// first call, after `reset` and after a failure), written into `out`
-    /// (6,) when given (and returned).
+    /// from the last two calls' poses extrapolated linearly (the previous
+    /// pose after one call or a jump; the model's default start on the first
+    /// call, after `reset` and after a failure), written into `out` (6,)
+    /// when given (and returned).
     #[pyo3(signature = (lengths, out = None))]
     fn fk<'py>(
         &mut self,
@@ -146,13 +167,16 @@ impl Tracker {
             data,
             fk: solution,
             start,
+            before,
             last,
             ..
         } = self;
         *last = Last::None;
-        let guess = start.take();
+        let (latest, previous) = (start.take(), before.take());
+        let guess = extrapolate(latest, previous);
         py.detach(|| fk::fk_into(model, *kind, l, guess.as_ref(), data, opts, solution))
             .map_err(|e| to_pyerr(py, &e, None))?;
+        *before = latest;
         *start = Some(solution.pose);
         *last = Last::Fk;
         write_out(py, &solution.pose, out)
@@ -162,6 +186,7 @@ impl Tracker {
     fn reset(&mut self) {
         self.data.reset();
         self.start = None;
+        self.before = None;
         self.last = Last::None;
     }
 
