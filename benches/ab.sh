@@ -46,6 +46,10 @@ for line in open(sys.argv[1]):
     d[(side, name)].append(float(value))
 print("%-40s %12s %12s %10s" % ("benchmark", "base (ns)", "head (ns)", "head/base"))
 for name in sorted({n for _, n in d}):
+    if not (d[("base", name)] and d[("head", name)]):
+        side = "head" if d[("head", name)] else "base"
+        print("%-40s %35s" % (name, f"(only in {side})"))
+        continue
     a, b = statistics.median(d[("base", name)]), statistics.median(d[("head", name)])
     print("%-40s %12.1f %12.1f %10.3f" % (name, a, b, b / a))
 PY
