@@ -97,28 +97,8 @@ pub fn ik_catenary(
             tension: t_min,
         });
     }
-    let floor = 1e-3 * model.weight();
-    for t in &mut s.signed {
-        *t = t.max(floor);
-    }
-    line_forces(geometry, &s.signed, &mut s.state.forces);
-    for ((l, g), (t, c)) in s
-        .state
-        .lengths
-        .iter_mut()
-        .zip(geometry)
-        .zip(s.signed.iter().zip(cables))
-    {
-        *l = elastic_line::line_unstrained_length(g.chord + g.wrap_length, *t, c.cable.ea);
-    }
-    if model.has_pulleys() {
-        // The catenary closes on the pulleys' entry points (augmented maps).
-        cable_geometry_into(model, q, &mut s.geometry);
-    }
+    straight_start(model, q, s, 1e-3 * model.weight());
     let geometry = &s.geometry;
-    for (map, g) in s.maps.iter_mut().zip(geometry) {
-        *map = force_map(g);
-    }
     for g in geometry {
         if g.span <= 0.0 {
             return Err(CableError::InvalidInput {
@@ -232,6 +212,34 @@ fn finish(model: &Manipulator, s: &IkScratch, iterations: u32, out: &mut IkSolut
         out,
     )?;
     above_ground(model, &s.geometry, out)
+}
+
+/// The catenary Newton's start from the line model's tensions in
+/// `s.signed` at the line view `s.geometry`: the tensions raised to `floor`
+/// (N), the straight cables' forces and unstrained lengths in `s.state`, the
+/// catenary's geometry (to the pulleys' entry points, where there are) and
+/// force maps.
+pub(super) fn straight_start(model: &Manipulator, q: &Pose, s: &mut IkScratch, floor: f64) {
+    for t in &mut s.signed {
+        *t = t.max(floor);
+    }
+    line_forces(&s.geometry, &s.signed, &mut s.state.forces);
+    for ((l, g), (t, c)) in s
+        .state
+        .lengths
+        .iter_mut()
+        .zip(&s.geometry)
+        .zip(s.signed.iter().zip(model.cables()))
+    {
+        *l = elastic_line::line_unstrained_length(g.chord + g.wrap_length, *t, c.cable.ea);
+    }
+    if model.has_pulleys() {
+        // The catenary closes on the pulleys' entry points (augmented maps).
+        cable_geometry_into(model, q, &mut s.geometry);
+    }
+    for (map, g) in s.maps.iter_mut().zip(&s.geometry) {
+        *map = force_map(g);
+    }
 }
 
 /// Accepts a catenary equilibrium only if no cable sags to the ground and

@@ -40,9 +40,9 @@ use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
 
-use super::catenary::above_ground;
+use super::catenary::{above_ground, straight_start};
 use super::line::line_seed;
-use super::{check_data, force_map, line_forces, validate_pose, write_solution, IkSolution};
+use super::{write_solution, IkSolution};
 
 /// The inverse of a cable's compliance d(L, h)/d(H, V_A); `None` where singular.
 fn compliance_inverse(ev: &Evaluation) -> Option<Matrix2<f64>> {
@@ -116,8 +116,7 @@ pub(crate) fn ik_catenary_redundant(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<()> {
-    validate_pose(q, "poses")?;
-    check_data(model, data)?;
+    // The pose and `data` are checked by `ik_catenary`, the only caller.
     let s = &mut data.ik;
     let mut iterations = 0;
     let mut lambda = seed(model, q, s, opts)?;
@@ -163,8 +162,6 @@ pub(crate) fn ik_catenary_redundant(
 /// the catenary's geometry (to the pulleys' entry points) and force maps;
 /// returns the step's multipliers.
 fn seed(model: &Manipulator, q: &Pose, s: &mut IkScratch, opts: &KinematicsOptions) -> Result<Vector6<f64>> {
-    let cables = model.cables();
-    let m = cables.len();
     cable_geometry_into(model, q, &mut s.geometry);
     for g in &s.geometry {
         if g.span <= 0.0 {
@@ -179,27 +176,7 @@ fn seed(model: &Manipulator, q: &Pose, s: &mut IkScratch, opts: &KinematicsOptio
         line_geometry_into(model, q, &mut s.geometry)?;
     }
     let lambda = line_seed(model, s, opts.distribution)?;
-    let floor = 1e-3 * model.weight() / m as f64;
-    for t in &mut s.signed {
-        *t = t.max(floor);
-    }
-    line_forces(&s.geometry, &s.signed, &mut s.state.forces);
-    for ((l, g), (t, c)) in s
-        .state
-        .lengths
-        .iter_mut()
-        .zip(&s.geometry)
-        .zip(s.signed.iter().zip(cables))
-    {
-        *l = crate::line::line_unstrained_length(g.chord + g.wrap_length, *t, c.cable.ea);
-    }
-    if model.has_pulleys() {
-        // The catenary closes on the pulleys' entry points (augmented maps).
-        cable_geometry_into(model, q, &mut s.geometry);
-    }
-    for (map, g) in s.maps.iter_mut().zip(&s.geometry) {
-        *map = force_map(g);
-    }
+    straight_start(model, q, s, 1e-3 * model.weight() / model.n_cables() as f64);
     Ok(lambda)
 }
 
