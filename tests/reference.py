@@ -1019,3 +1019,110 @@ def catenary_ik_pulleys_square(
         "C": c,
         "theta": theta,
     }
+
+
+def catenary_max_margin(
+    anchors: ArrayLike,
+    attachments: ArrayLike,
+    q: ArrayLike,
+    mass: float,
+    gravity: float,
+    ea: ArrayLike,
+    w: ArrayLike,
+    t_min: ArrayLike = 0.0,
+    t_max: ArrayLike = np.inf,
+) -> dict[str, AnyArray]:
+    """The wrench-feasibility margin of a redundant robot of catenary cables.
+
+    ``max s`` over the catenary distributions (the unknowns and equalities of
+    :func:`catenary_ik_distribution`) subject to ``lowest - t_min >= s`` and
+    ``t_max - T_A >= s``, ``t_max - T_B >= s`` on every cable: SLSQP from the line
+    model's max-margin LP (``scipy.optimize.linprog``), then Newton on the vertex it
+    finds (the equalities and the active rows at ``g = s``: 3 m + 1 equations in the
+    3 m + 1 unknowns), whose multipliers' signs and the inactive rows are checked.
+
+    Returns
+    -------
+    dict
+        ``margin`` (N), ``lengths``, ``H``, ``V_A`` (m,) of the maximising distribution.
+
+    Raises
+    ------
+    RuntimeError
+        The optimiser or the polish did not converge (or the vertex is degenerate).
+    """
+    m = _geometry_inputs(anchors, attachments, q)[0].shape[0]
+    lo, hi = _limits(t_min, t_max, m, "min_norm")
+    prob, chord = _catenary_problem(anchors, attachments, q, mass, gravity, ea, w, lo, hi, None)
+    # The line model's max-margin LP: max s, W T = f, t_min + s <= T <= t_max - s.
+    w_mat, _ = line_wrench_matrix(anchors, attachments, q)
+    wrench = prob.wrench
+    rows_ub = [np.concatenate([-np.eye(m), np.ones((m, 1))], axis=1)]
+    b_ub = [-lo]
+    fin = np.isfinite(hi)
+    if fin.any():
+        rows_ub.append(np.concatenate([np.eye(m)[fin], np.ones((int(fin.sum()), 1))], axis=1))
+        b_ub.append(hi[fin])
+    lp = linprog(
+        np.concatenate([np.zeros(m), [-1.0]]),
+        A_ub=np.vstack(rows_ub),
+        b_ub=np.concatenate(b_ub),
+        A_eq=np.hstack([w_mat, np.zeros((6, 1))]),
+        b_eq=wrench,
+        bounds=[(None, None)] * (m + 1),
+        method="highs",
+    )
+    if lp.status != 0:
+        raise RuntimeError(f"line max-margin LP: {lp.message}")
+    y0 = _line_seed(prob, np.maximum(lp.x[:m], 1e-3 * prob.force_scale), chord)
+    n = 3 * m
+    g0 = prob.ineq_all(y0)[0]
+    one = np.ones((len(prob.ineq), 1))
+    res = minimize(
+        lambda z: -z[n],
+        np.concatenate([y0, [float(np.min(g0))]]),
+        jac=lambda z: np.concatenate([np.zeros(n), [-1.0]]),
+        method="SLSQP",
+        bounds=[(1e-9, None)] * (2 * m) + [(None, None)] * (m + 1),
+        constraints=[
+            {
+                "type": "eq",
+                "fun": lambda z: prob.eq(z[:n])[0],
+                "jac": lambda z: np.hstack([prob.eq(z[:n])[1], np.zeros((2 * m + 6, 1))]),
+            },
+            {
+                "type": "ineq",
+                "fun": lambda z: prob.ineq_all(z[:n])[0] - z[n],
+                "jac": lambda z: np.hstack([prob.ineq_all(z[:n])[1], -one]),
+            },
+        ],
+        options=_SLSQP_OPTIONS,
+    )
+    z = np.asarray(res.x, dtype=float)
+    # The vertex: the rows within 1e-6 of the margin, as many as the
+    # unknowns beyond the equalities (m - 6 + 1).
+    gap = prob.ineq_all(z[:n])[0] - z[n]
+    rows = np.argsort(gap)[: m - 5]
+    if np.max(gap[rows]) > 1e-6:
+        raise RuntimeError(f"max-margin SLSQP: no vertex ({res.message})")
+
+    def vertex(x: Array) -> Array:
+        g = prob.ineq_all(x[:n])[0]
+        return np.concatenate([prob.eq(x[:n])[0], g[rows] - x[n]])
+
+    z = _newton_polish(vertex, z)
+    if not np.max(np.abs(vertex(z))) < 1e-12:
+        raise RuntimeError("max-margin vertex polish did not converge")
+    gap = prob.ineq_all(z[:n])[0] - z[n]
+    if np.min(np.delete(gap, rows)) < -1e-12:
+        raise RuntimeError("max-margin vertex: an inactive row is violated")
+    # KKT of min -s: its gradient (0, ..., -1) a combination of the
+    # equalities' and the active rows' with non-negative weights on the rows.
+    jc = np.hstack([prob.eq(z[:n])[1], np.zeros((2 * m + 6, 1))])
+    jg = np.hstack([prob.ineq_all(z[:n])[1][rows], -np.ones((rows.size, 1))])
+    target = np.concatenate([np.zeros(n), [-1.0]])
+    mult = np.linalg.lstsq(np.vstack([jc, jg]).T, target, rcond=None)[0]
+    if np.min(mult[2 * m + 6 :]) < -1e-9:
+        raise RuntimeError("max-margin vertex: a negative multiplier (not the maximum)")
+    l0, hh, va = prob.split(z[:n])
+    return {"margin": z[n] * prob.force_scale, "lengths": l0, "H": hh, "V_A": va}

@@ -2,6 +2,8 @@
 
 The line model's margin is checked against ``scipy.optimize.linprog`` (HiGHS)
 on the same linear program written here, on both shipped models; the
+catenary's of the eight-cable robot against the max-margin program written
+with scipy in ``reference.py`` (SLSQP, then Newton on its vertex); the
 feasibility against IK's own verdict near the boundary, both cable models.
 """
 
@@ -86,21 +88,65 @@ def test_line_margin_matches_scipy_linprog(name: str) -> None:
     assert (want > 1.0).any() and (want < -1.0).any()
 
 
+def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
+    robot = cogiro_fixed()
+    q = poses(np.random.default_rng(7), 12, CENTRES["cogiro"], 3.0, 1.0, 0.1)
+    got = robot.wrench_feasible(q, "catenary")
+    want = np.array(
+        [
+            ref.catenary_max_margin(
+                robot.towers,
+                robot.attachments,
+                p,
+                robot.mass,
+                robot.gravity,
+                robot.ea,
+                robot.w,
+                robot.tension_min,
+                robot.tension_max,
+            )["margin"]
+            for p in q
+        ]
+    )
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+    # the sag moves the margin off the line model's
+    line = robot.wrench_feasible(q, "line").margin
+    assert np.max(np.abs(got.margin - line)) > 1.0
+
+
+#: Poses whose catenary margin of eight cables does not converge (status 2):
+#: at most this share of the boundary samples below (measured: 8 and 10 in
+#: 10^4, nearly all of them poses far outside, a cable near slack).
+UNCONVERGED_SHARE = 2e-3
+
+
 @pytest.mark.parametrize(
-    ("name", "cable"), [("cogiro", "line"), ("fast-40m", "line"), ("fast-40m", "catenary")]
+    ("name", "cable"),
+    [
+        ("cogiro", "line"),
+        ("fast-40m", "line"),
+        ("fast-40m", "catenary"),
+        ("cogiro", "catenary"),
+        ("cogiro-pulleys", "catenary"),
+    ],
 )
 def test_feasible_exactly_where_ik_succeeds(name: str, cable: str) -> None:
-    robot = ROBOTS[name]()
-    # the catenary's tower-end tensions leave it a smaller feasible set
-    spread = (1.5, 0.4, 0.03) if cable == "catenary" else SPREAD[name]
-    q = poses(np.random.default_rng(11), 10_000, CENTRES[name], *spread)
-    ws = robot.wrench_feasible(q, cable)
+    robot = fc.load_model("cogiro") if name == "cogiro-pulleys" else ROBOTS[name]()
+    key = "cogiro" if name.startswith("cogiro") else name
+    # the catenary's tower-end tensions leave FAST a smaller feasible set
+    spread = (1.5, 0.4, 0.03) if cable == "catenary" and key == "fast-40m" else SPREAD[key]
+    q = poses(np.random.default_rng(11), 10_000, CENTRES[key], *spread)
+    ws = robot.wrench_feasible(q, cable, on_error="mask")
     ik = robot.ik(q, cable, on_error="mask")
-    clear = np.abs(ws.margin) > 1e-6  # ties at the boundary go either way
+    solved = ws.status == 0
+    assert (~solved).mean() <= (
+        UNCONVERGED_SHARE if robot.n_cables > 6 and cable == "catenary" else 0.0
+    )
+    clear = solved & (np.abs(ws.margin) > 1e-6)  # ties at the boundary go either way
     assert np.array_equal(ws.feasible[clear], ik.status[clear] == 0)
     # near the boundary: a good share of both verdicts
     assert 0.1 < ws.feasible.mean() < 0.9
-    if cable == "catenary":
+    if cable == "catenary" and robot.n_cables == 6:
         # the catenary's margin is that of its own tensions: at the tower end
         # the tension exceeds the platform end's by about the cable's weight
         ok = ik.status == 0
@@ -111,7 +157,7 @@ def test_feasible_exactly_where_ik_succeeds(name: str, cable: str) -> None:
         np.testing.assert_allclose(ws.margin[ok], want, rtol=1e-9, atol=1e-6)
 
 
-def test_single_poses_masks_and_what_is_not_available() -> None:
+def test_single_poses_masks_and_infinite_margins() -> None:
     robot = fast_limited()
     one = robot.wrench_feasible([0.0, 0.0, 8.9, 0, 0, 0])
     assert one.margin.shape == () and bool(one.feasible) and one.status == 0
@@ -123,5 +169,18 @@ def test_single_poses_masks_and_what_is_not_available() -> None:
     # a pose no catenary holds (a cable would push): -inf, not an error
     far = robot.wrench_feasible([6.0, 0.0, 8.9, 0, 0, 0], "catenary")
     assert far.margin == -np.inf and not far.feasible
-    with pytest.raises(ValueError, match="more than six cables"):
-        cogiro_fixed().wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], "catenary")
+    # CoGiRo's cables without upper limits, and six more pulling from below
+    # (mirrored about z = 2.5 m): internal forces raise every tension without
+    # bound, for the line model and the catenary alike; the suspended robot
+    # alone has none
+    cfg, _ = fc.config.model_config("cogiro")
+    del cfg["cable"]["tension_max_n"], cfg["cable"]["pulley"]
+    suspended = fc.Manipulator.from_dict(cfg)
+    cfg["environment"]["ground_z_m"] = -100.0
+    for c in cfg["cables"][:6]:
+        x, y, z = c["anchor_m"]
+        cfg["cables"].append({**c, "anchor_m": [x, y, 5.0 - z]})
+    opposed = fc.Manipulator.from_dict(cfg)
+    for cable in ("line", "catenary"):
+        assert opposed.wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], cable).margin == np.inf
+        assert np.isfinite(suspended.wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], cable).margin)

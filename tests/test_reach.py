@@ -98,12 +98,12 @@ def test_workspace_report_for_both_models(tmp_path) -> None:
     assert (out / "margin_horizontal.png").stat().st_size > 0
     assert (out / "margin_vertical.png").stat().st_size > 0
     assert "line" in (out / "report.md").read_text()
-    # the eight-cable robot: the line model, and the catenary said to be unavailable
+    # the eight-cable robot: both cable models too
     out8 = tmp_path / "cogiro"
     assert (
         cli.main(["workspace", "--model", "cogiro", "--grid", "9", "-o", str(out8), "--quiet"]) == 0
     )
     res8 = json.loads((out8 / "results.json").read_text())
-    assert set(res8["volumes_m3"]) == {"line"} and res8["skipped_cable_models"] == ["catenary"]
-    assert "not available yet" in (out8 / "report.md").read_text()
+    assert set(res8["volumes_m3"]) == {"line", "catenary"}
+    assert all(v > 0 for v in res8["volumes_m3"].values())
     assert cli.main(["workspace", "--grid", "2", "-o", str(out), "--quiet"]) == 2

@@ -194,7 +194,9 @@ fn general_robots(c: &mut Criterion) {
 }
 
 /// Wrench-feasibility margins of one pose: FAST (six cables, both cable
-/// models) with limits, CoGiRo's line model (the LP over 8 cables).
+/// models) with limits, CoGiRo's line model (the LP over 8 cables) and its
+/// catenary (the SLP), on one pose and over 1000 poses of its workspace on
+/// one thread (every third one infeasible).
 fn feasibility(c: &mut Criterion) {
     let opts = KinematicsOptions::default();
     let fast = {
@@ -204,7 +206,7 @@ fn feasibility(c: &mut Criterion) {
     };
     let path = std::path::Path::new(fastcable_benches::MODELS).join("cogiro.toml");
     let cogiro = fastcable_benches::load_model(&path).unwrap();
-    let cases: [(&str, &Manipulator, CableModel, Pose); 3] = [
+    let cases: [(&str, &Manipulator, CableModel, Pose); 4] = [
         (
             "wrench_margin_line_pose",
             &fast,
@@ -223,6 +225,12 @@ fn feasibility(c: &mut Criterion) {
             CableModel::Line,
             [0.5, -0.3, 2.2, 0.02, -0.01, 0.03],
         ),
+        (
+            "wrench_margin_catenary_pose_cogiro",
+            &cogiro,
+            CableModel::Catenary,
+            [0.5, -0.3, 2.2, 0.02, -0.01, 0.03],
+        ),
     ];
     for (name, m, kind, q) in cases {
         let free = feasibility::without_limits(m).unwrap();
@@ -232,6 +240,43 @@ fn feasibility(c: &mut Criterion) {
             b.iter(|| feasibility::wrench_margin(m, &free, kind, black_box(&q), &mut data, &opts, &mut out))
         });
     }
+    // A fixed spread of poses: x, y within 5 m of the centre, z 1-4 m,
+    // angles within 0.2 rad (a quasi-random sequence, no dependency).
+    let poses: Vec<Pose> = (0..1000)
+        .map(|k| {
+            let u = |a: f64| ((f64::from(k) + 0.5) * a).fract();
+            [
+                10.0 * u(0.618_034) - 5.0,
+                7.0 * u(0.414_214) - 3.5,
+                1.0 + 3.0 * u(0.732_051),
+                0.4 * u(0.236_068) - 0.2,
+                0.4 * u(0.645_751) - 0.2,
+                0.4 * u(0.316_625) - 0.2,
+            ]
+        })
+        .collect();
+    let free = feasibility::without_limits(&cogiro).unwrap();
+    let mut data = Data::new(&cogiro);
+    let mut out = IkSolution::new(&cogiro);
+    c.bench_function("wrench_margin_catenary_cogiro_1000_poses", |b| {
+        b.iter(|| {
+            poses
+                .iter()
+                .map(|q| {
+                    feasibility::wrench_margin(
+                        &cogiro,
+                        &free,
+                        CableModel::Catenary,
+                        black_box(q),
+                        &mut data,
+                        &opts,
+                        &mut out,
+                    )
+                    .map_or(f64::NAN, |v| v.max(-1e9))
+                })
+                .sum::<f64>()
+        })
+    });
 }
 
 criterion_group!(benches, single_cable, kinematics, general_robots, feasibility, scaling);

@@ -517,9 +517,12 @@ class Manipulator:
         The line model's margin is the linear program over the distributions
         (the unique tensions for six cables), solved exactly by the simplex
         method; the catenary's, for six cables, is that of the unique
-        catenary distribution with each cable's lowest and highest tension.
-        The catenary of robots of more than six cables is not available yet
-        (``ValueError``). ``feasible`` is where :meth:`ik` succeeds.
+        catenary distribution with each cable's lowest and highest tension,
+        and for more the same program on the catenary equations (sequential
+        linear programming from the line model's optimum, every cable kept
+        taut). Poses no catenary distribution holds get ``-inf``; where
+        internal forces can raise every tension without bound, ``+inf``.
+        ``feasible`` is where :meth:`ik` succeeds.
 
         Parameters
         ----------

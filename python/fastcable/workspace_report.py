@@ -55,11 +55,6 @@ class WorkspaceReport:
     volumes_m3: dict[str, float]
 
 
-def _available(robot: Manipulator, cables: Sequence[CableName]) -> list[CableName]:
-    # The catenary's feasibility is available for six cables.
-    return [c for c in cables if c == "line" or robot.n_cables == 6]
-
-
 def write_workspace_report(
     robot: Manipulator,
     out: str | Path,
@@ -80,8 +75,7 @@ def write_workspace_report(
     name : str
         The model's name, for the report.
     cables : sequence of {"line", "catenary"}
-        The cable models to compare; the catenary is skipped (and said so)
-        for robots of more than six cables.
+        The cable models to compare.
     n : int
         Grid points per axis of the volume grid (n^3 poses per cable model).
     section_n : int
@@ -96,8 +90,7 @@ def write_workspace_report(
     say = progress or (lambda _: None)
     lo, hi = frame_box(robot)
     angles = (float(robot.home[3]), float(robot.home[4]), float(robot.home[5]))
-    used = _available(robot, cables)
-    skipped = [c for c in cables if c not in used]
+    used = list(dict.fromkeys(cables))
     home = np.asarray(robot.home[:3], dtype=np.float64)
     grids: dict[str, MarginGrid] = {}
     timings: dict[str, float] = {}
@@ -149,7 +142,6 @@ def write_workspace_report(
         "grid_points_per_axis": n,
         "volumes_m3": volumes,
         "only_one_feasible_m3": only,
-        "skipped_cable_models": skipped,
         "timings_s": timings,
         "seconds": seconds,
     }
@@ -211,12 +203,6 @@ def _markdown(res: dict[str, Any], figures: dict[str, Path]) -> str:
     if res["only_one_feasible_m3"]:
         lines += ["", "| only one calls it feasible | volume (m^3) |", "|---|---|"]
         lines += [f"| {k} | {v:.4g} |" for k, v in res["only_one_feasible_m3"].items()]
-    if res["skipped_cable_models"]:
-        lines += [
-            "",
-            f"Not mapped: {', '.join(res['skipped_cable_models'])} (the catenary's wrench feasibility",
-            "of robots of more than six cables is not available yet).",
-        ]
     lines += [""]
     lines += [f"![{plane} section]({p.name})" for plane, p in figures.items()]
     lines += ["", f"fastcable {res['fastcable']}, {res['seconds']:.1f} s.", ""]

@@ -45,6 +45,21 @@ pub(crate) struct LpData {
     pub(crate) b: Vec<f64>,
     pub(crate) c: Vec<f64>,
     pub(crate) scratch: crate::lp::LpScratch,
+    /// The catenary margin's SLP: each cable's lowest tension, T_A and T_B
+    /// with their rates along its curve, the equilibrium's elimination,
+    /// the free steps, the trust radii, each step's affine form in the free
+    /// steps, and the step LP's rows g . x <= h.
+    pub(crate) tensions: Vec<[f64; 6]>,
+    pub(crate) work: Vec<f64>,
+    pub(crate) basis: Vec<usize>,
+    pub(crate) free: Vec<usize>,
+    pub(crate) trust: Vec<f64>,
+    pub(crate) radius: Vec<f64>,
+    pub(crate) unit: Vec<f64>,
+    pub(crate) last: Vec<f64>,
+    pub(crate) coef: Vec<f64>,
+    pub(crate) g: Vec<f64>,
+    pub(crate) h: Vec<f64>,
 }
 
 impl LpData {
@@ -56,6 +71,17 @@ impl LpData {
             b: Vec::with_capacity(rows),
             c: Vec::with_capacity(cols),
             scratch: crate::lp::LpScratch::sized(rows, cols),
+            tensions: vec![[0.0; 6]; m],
+            work: Vec::with_capacity(6 * (m + 1)),
+            basis: Vec::with_capacity(6),
+            free: Vec::with_capacity(m),
+            trust: vec![0.0; m],
+            radius: vec![0.0; m],
+            unit: vec![0.0; m],
+            last: vec![0.0; m],
+            coef: Vec::with_capacity(m * m),
+            g: Vec::with_capacity(5 * m * m),
+            h: Vec::with_capacity(5 * m),
         }
     }
 }

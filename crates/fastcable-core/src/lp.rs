@@ -4,8 +4,8 @@
 //! maximise c^T x   subject to   A x = b,   x >= 0,
 //! ```
 //!
-//! by the two-phase simplex method on a full tableau with Bland's rule (no
-//! cycling): phase one drives artificial variables out of a basis of them,
+//! by the two-phase simplex method on a full tableau, Dantzig's rule then
+//! Bland's (no cycling): phase one drives artificial variables out of a basis of them,
 //! phase two maximises from the feasible basis it leaves. Exact to rounding
 //! at a vertex; meant for the tens of rows and columns of one robot's
 //! tension problems, with the tableau in caller-owned scratch.
@@ -26,8 +26,15 @@ pub(crate) enum LpOutcome {
 pub(crate) struct LpScratch {
     tableau: Vec<f64>,
     basis: Vec<usize>,
+    /// Each row's factor into the tableau (its sign over its scale).
+    row_factor: Vec<f64>,
     /// The optimal x of the last call.
     pub(crate) x: Vec<f64>,
+    /// The optimal multipliers of the last call's rows (the dual's solution).
+    pub(crate) y: Vec<f64>,
+    /// The equality form of [`maximise_free`]'s problem.
+    dual_a: Vec<f64>,
+    dual_c: Vec<f64>,
 }
 
 impl LpScratch {
@@ -36,13 +43,20 @@ impl LpScratch {
         Self {
             tableau: Vec::with_capacity((rows + 1) * (cols + rows + 1)),
             basis: Vec::with_capacity(rows),
+            row_factor: Vec::with_capacity(rows),
             x: Vec::with_capacity(cols),
+            y: Vec::with_capacity(rows),
+            dual_a: Vec::new(),
+            dual_c: Vec::new(),
         }
     }
 }
 
 /// Bound on pivots: far above what Bland's rule needs on these sizes.
 const MAX_PIVOTS: usize = 10_000;
+
+/// Pivots by Dantzig's rule before Bland's takes over.
+const DANTZIG_PIVOTS: usize = 50;
 
 /// Maximises `c . x` under `a x = b` (`a` row-major, `rows` x `cols`),
 /// `x >= 0`.
@@ -55,6 +69,7 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
     s.tableau.clear();
     s.tableau.resize((rows + 1) * width, 0.0);
     s.basis.clear();
+    s.row_factor.clear();
     let t = &mut s.tableau;
     for r in 0..rows {
         let row = &a[r * cols..(r + 1) * cols];
@@ -69,6 +84,7 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
         t[r * width + cols + r] = 1.0;
         t[r * width + rhs] = sign * b[r] / scale;
         s.basis.push(cols + r);
+        s.row_factor.push(sign / scale);
     }
     // Phase one: minimise the artificials' sum, i.e. reduced costs
     // d_j = -sum_r t[r][j] over the x columns (as a minimisation).
@@ -78,7 +94,7 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
     }
     t[obj + rhs] = -(0..rows).map(|r| t[r * width + rhs]).sum::<f64>();
     let tol = 1e-12;
-    if !run(t, &mut s.basis, rows, width, cols + rows, tol) {
+    if !run(t, &mut s.basis, rows, width, cols + rows, tol, Phase::One) {
         return LpOutcome::Infeasible;
     }
     let infeasibility: f64 = s
@@ -116,7 +132,8 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
             }
         }
     }
-    if !run(t, &mut s.basis, rows, width, cols, tol) {
+    let cost_scale = c.iter().fold(1.0, |m: f64, v| m.max(v.abs()));
+    if !run(t, &mut s.basis, rows, width, cols, tol * cost_scale, Phase::Two) {
         return LpOutcome::Unbounded;
     }
     s.x.clear();
@@ -126,43 +143,202 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
             s.x[s.basis[r]] = t[r * width + rhs];
         }
     }
+    // The multipliers: the artificial columns' reduced costs are those of
+    // the tableau's rows, c_B B^-1, undone by each row's factor.
+    s.y.clear();
+    s.y.extend((0..rows).map(|r| t[obj + cols + r] * s.row_factor[r]));
     LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
 }
 
-/// Simplex iterations on the tableau with entering columns below `enter_below`;
-/// false where the objective is unbounded (or the pivot bound is reached).
-fn run(t: &mut [f64], basis: &mut [usize], rows: usize, width: usize, enter_below: usize, tol: f64) -> bool {
-    let rhs = width - 1;
-    let obj = rows * width;
-    for _ in 0..MAX_PIVOTS {
-        // Bland: the lowest-index column that lowers the objective.
-        let Some(j) = (0..enter_below).find(|&j| t[obj + j] < -tol) else {
-            return true;
-        };
-        // The ratio test; ties to the lowest basic index.
-        let mut leave: Option<(usize, f64)> = None;
-        for r in 0..rows {
-            let p = t[r * width + j];
-            if p > tol {
-                let ratio = t[r * width + rhs] / p;
-                let better = match leave {
-                    None => true,
-                    Some((best, q)) => {
-                        let eps = tol * q.abs().max(1.0);
-                        ratio < q - eps || (ratio <= q + eps && basis[r] < basis[best])
+/// Maximises `c . x` over free `x` (n,) under `g x <= h` (`g` row-major,
+/// p x n), through its dual `min h . y  s.t.  g^T y = c, y >= 0`: a tableau
+/// of n rows, however many the constraints (the cheap form for a few
+/// variables under many inequalities). The optimal x goes into the
+/// scratch's `x` (the dual's multipliers), the constraints' multipliers
+/// into `y`.
+pub(crate) fn maximise_free(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut LpScratch) -> LpOutcome {
+    let mut a = std::mem::take(&mut s.dual_a);
+    let mut cost = std::mem::take(&mut s.dual_c);
+    // Each constraint scaled to its largest coefficient (the dual's columns
+    // then of one size; the primal's solution is unchanged).
+    let row_scale = |j: usize| {
+        let m = g[j * n..(j + 1) * n].iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        if m > 0.0 {
+            1.0 / m
+        } else {
+            1.0
+        }
+    };
+    a.clear();
+    a.extend((0..n).flat_map(|r| (0..p).map(move |j| g[j * n + r] * row_scale(j))));
+    cost.clear();
+    cost.extend((0..p).map(|j| -h[j] * row_scale(j)));
+    let outcome = maximise(&a, c, &cost, n, p, s);
+    s.dual_a = a;
+    s.dual_c = cost;
+    match outcome {
+        // No y: the primal is unbounded (or infeasible too, which a
+        // caller's bounded, feasible problems exclude).
+        LpOutcome::Infeasible => LpOutcome::Unbounded,
+        LpOutcome::Unbounded => LpOutcome::Infeasible,
+        LpOutcome::Optimal(_) => {
+            // The dual's multipliers pi solve min c . pi, g pi >= -h: x = -pi.
+            // Where the dual's basis is n of the rows, x solves those rows as
+            // equalities, to the rounding of that n x n solve rather than of
+            // the tableau's reduced costs.
+            std::mem::swap(&mut s.x, &mut s.y);
+            for v in &mut s.x {
+                *v = -*v;
+            }
+            if s.basis.iter().all(|&j| j < p) {
+                let mut a = std::mem::take(&mut s.dual_a);
+                a.clear();
+                for &j in &s.basis {
+                    a.extend_from_slice(&g[j * n..(j + 1) * n]);
+                    a.push(h[j]);
+                }
+                // Kept where it meets every constraint (a near-singular basis
+                // solved to rubbish does not).
+                if solve_square(&mut a, n) {
+                    s.y.clear();
+                    s.y.extend((0..n).map(|r| a[r * (n + 1) + n]));
+                    if feasible(g, h, &s.y, p, n) {
+                        std::mem::swap(&mut s.x, &mut s.y);
                     }
-                };
-                if better {
-                    leave = Some((r, ratio));
+                }
+                s.dual_a = a;
+            }
+            LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
+        }
+    }
+}
+
+/// Whether `x` meets `g x <= h` to rounding.
+fn feasible(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
+    (0..p).all(|j| {
+        let row = &g[j * n..(j + 1) * n];
+        let (v, size) = row
+            .iter()
+            .zip(x)
+            .fold((0.0, h[j].abs()), |(v, size), (a, x)| (v + a * x, size + (a * x).abs()));
+        v <= h[j] + 1e-9 * size
+    })
+}
+
+/// Solves the n x n system in `a` (row-major, n x (n + 1) with the
+/// right-hand side as the last column) in place by Gaussian elimination
+/// with partial pivoting: the solution ends in the last column. False for a
+/// singular system.
+fn solve_square(a: &mut [f64], n: usize) -> bool {
+    let w = n + 1;
+    for col in 0..n {
+        let Some(p) = (col..n).max_by(|&i, &j| a[i * w + col].abs().total_cmp(&a[j * w + col].abs())) else {
+            return false;
+        };
+        let pivot = a[p * w + col];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        for k in 0..w {
+            a.swap(col * w + k, p * w + k);
+        }
+        for k in col..w {
+            a[col * w + k] /= pivot;
+        }
+        for i in 0..n {
+            if i != col {
+                let f = a[i * w + col];
+                if f != 0.0 {
+                    for k in col..w {
+                        a[i * w + k] -= f * a[col * w + k];
+                    }
                 }
             }
         }
-        let Some((r, _)) = leave else {
-            return false;
-        };
-        pivot(t, basis, rows, width, r, j);
+    }
+    a.iter().all(|v| v.is_finite())
+}
+
+/// Which phase a simplex run is in.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Bounded below by zero: a descent with no blocking row is rounding.
+    One,
+    /// A descent with no blocking row is an unbounded objective.
+    Two,
+}
+
+/// Simplex iterations on the tableau with entering columns below
+/// `enter_below` and reduced costs below `-descent` as descents; false where
+/// the objective is unbounded (or the pivot bound is reached).
+fn run(
+    t: &mut [f64],
+    basis: &mut [usize],
+    rows: usize,
+    width: usize,
+    enter_below: usize,
+    descent: f64,
+    phase: Phase,
+) -> bool {
+    let rhs = width - 1;
+    let obj = rows * width;
+    let tol = 1e-12;
+    'pivots: for count in 0..MAX_PIVOTS {
+        // Dantzig's rule (the steepest reduced cost) first, Bland's (the
+        // lowest index, which cannot cycle) after DANTZIG_PIVOTS pivots.
+        let bland = count >= DANTZIG_PIVOTS;
+        let mut skipped = 0usize;
+        loop {
+            let mut entering: Option<(usize, f64)> = None;
+            for j in 0..enter_below {
+                let d = t[obj + j];
+                if d < -descent && !skipped_has(skipped, j) && entering.is_none_or(|(_, e)| d < e) {
+                    entering = Some((j, d));
+                    if bland {
+                        break;
+                    }
+                }
+            }
+            let Some((j, _)) = entering else {
+                return true;
+            };
+            // The ratio test; ties to the lowest basic index.
+            let mut leave: Option<(usize, f64)> = None;
+            for r in 0..rows {
+                let p = t[r * width + j];
+                if p > tol {
+                    let ratio = t[r * width + rhs] / p;
+                    let better = match leave {
+                        None => true,
+                        Some((best, q)) => {
+                            let eps = tol * q.abs().max(1.0);
+                            ratio < q - eps || (ratio <= q + eps && basis[r] < basis[best])
+                        }
+                    };
+                    if better {
+                        leave = Some((r, ratio));
+                    }
+                }
+            }
+            match (leave, phase) {
+                (Some((r, _)), _) => {
+                    pivot(t, basis, rows, width, r, j);
+                    continue 'pivots;
+                }
+                // A descent in phase one with no blocking row is rounding:
+                // the next candidate (at most 64 remembered).
+                (None, Phase::One) if j < 64 && skipped.count_ones() < 64 => skipped |= 1 << j,
+                (None, Phase::One) => return true,
+                (None, Phase::Two) => return false,
+            }
+        }
     }
     false
+}
+
+/// Whether column `j` is in the bit set `skipped` (columns below 64 only).
+fn skipped_has(skipped: usize, j: usize) -> bool {
+    j < 64 && skipped & (1 << j) != 0
 }
 
 /// Makes column `j` basic in row `r`.
@@ -215,6 +391,48 @@ mod tests {
         let (out, x) = solve(&[1.0, 1.0, 2.0, 2.0], &[1.0, 2.0], &[1.0, 0.0]);
         assert_eq!(out, LpOutcome::Optimal(1.0));
         assert_eq!(x, vec![1.0, 0.0]);
+    }
+
+    /// The multipliers of the rows: the textbook problem's are (0.4, 0.2)
+    /// (the objective's gradient as a combination of the binding rows).
+    #[test]
+    fn multipliers_of_the_rows() {
+        let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
+        let mut s = LpScratch::sized(2, 4);
+        let out = maximise(&a, &[4.0, 6.0], &[1.0, 1.0, 0.0, 0.0], 2, 4, &mut s);
+        assert_eq!(out, LpOutcome::Optimal(2.8));
+        assert!(
+            (s.y[0] - 0.4).abs() < 1e-12 && (s.y[1] - 0.2).abs() < 1e-12,
+            "{:?}",
+            s.y
+        );
+    }
+
+    /// Free variables under inequalities, through the dual: max x + y on
+    /// x + 2 y <= 4, 3 x + y <= 6, -x <= 10, -y <= 10 is at (1.6, 1.2); max
+    /// t with t <= x, t <= 1 - x (a max-min) at x = 1/2; unbounded and
+    /// infeasible problems reported as such.
+    #[test]
+    fn free_variables_under_inequalities() {
+        let mut s = LpScratch::default();
+        let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
+        let out = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut s);
+        let LpOutcome::Optimal(v) = out else { panic!("{out:?}") };
+        assert!((v - 2.8).abs() < 1e-12 && (s.x[0] - 1.6).abs() < 1e-12 && (s.x[1] - 1.2).abs() < 1e-12);
+        // variables (x, t): t - x <= 0, t + x <= 1
+        let out = maximise_free(&[-1.0, 1.0, 1.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], 2, 2, &mut s);
+        assert_eq!(out, LpOutcome::Optimal(0.5));
+        assert!(
+            (s.x[0] - 0.5).abs() < 1e-15 && (s.x[1] - 0.5).abs() < 1e-15,
+            "{:?}",
+            s.x
+        );
+        // max x with x <= 1 + y only: unbounded
+        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s);
+        assert_eq!(out, LpOutcome::Unbounded);
+        // x <= -1 and -x <= -1: infeasible
+        let out = maximise_free(&[1.0, -1.0], &[-1.0, -1.0], &[1.0], 2, 1, &mut s);
+        assert_eq!(out, LpOutcome::Infeasible);
     }
 
     #[test]

@@ -219,7 +219,7 @@ fn finish(model: &Manipulator, s: &IkScratch, iterations: u32, out: &mut IkSolut
 /// (N), the straight cables' forces and unstrained lengths in `s.state`, the
 /// catenary's geometry (to the pulleys' entry points, where there are) and
 /// force maps.
-pub(super) fn straight_start(model: &Manipulator, q: &Pose, s: &mut IkScratch, floor: f64) {
+pub(crate) fn straight_start(model: &Manipulator, q: &Pose, s: &mut IkScratch, floor: f64) {
     for t in &mut s.signed {
         *t = t.max(floor);
     }

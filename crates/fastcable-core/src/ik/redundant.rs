@@ -45,7 +45,7 @@ use super::line::line_seed;
 use super::{write_solution, IkSolution};
 
 /// The inverse of a cable's compliance d(L, h)/d(H, V_A); `None` where singular.
-fn compliance_inverse(ev: &Evaluation) -> Option<Matrix2<f64>> {
+pub(crate) fn compliance_inverse(ev: &Evaluation) -> Option<Matrix2<f64>> {
     let [[a, b], [c, d]] = ev.compliance;
     Matrix2::new(a, b, c, d).try_inverse()
 }
@@ -56,16 +56,31 @@ fn force_rate(ev: &Evaluation) -> Option<Vector2<f64>> {
     compliance_inverse(ev).map(|ci| -(ci * Vector2::new(ev.d_length[0], ev.d_length[1])))
 }
 
-/// The lowest and highest tension of a cable and their rates along its
-/// curve; `free` is its free length and `dfree` that length's rate (1
+/// The tensions at a cable's two ends, T_A and T_B, and their rates along
+/// its curve; `free` is its free length and `dfree` that length's rate (1
 /// without a pulley: the whole length is free).
-fn tension_rates(f: EndForces, rate: Vector2<f64>, free: f64, dfree: f64, w: f64) -> ((f64, f64), (f64, f64)) {
+pub(crate) fn end_tension_rates(f: EndForces, rate: Vector2<f64>, free: f64, dfree: f64, w: f64) -> [(f64, f64); 2] {
     let (hf, va) = (f.horizontal, f.vertical_a);
     let vb = va + w * free;
     let ta = catenary::norm2(hf, va);
     let tb = catenary::norm2(hf, vb);
     let dta = (hf * rate.x + va * rate.y) / ta;
     let dtb = (hf * rate.x + vb * (rate.y + w * dfree)) / tb;
+    [(ta, dta), (tb, dtb)]
+}
+
+/// The lowest and highest tension of a cable and their rates along its
+/// curve (arguments as [`end_tension_rates`]).
+pub(crate) fn tension_rates(
+    f: EndForces,
+    rate: Vector2<f64>,
+    free: f64,
+    dfree: f64,
+    w: f64,
+) -> ((f64, f64), (f64, f64)) {
+    let [(ta, dta), (tb, dtb)] = end_tension_rates(f, rate, free, dfree, w);
+    let (hf, va) = (f.horizontal, f.vertical_a);
+    let vb = va + w * free;
     let low = if va >= 0.0 {
         (ta, dta)
     } else if vb <= 0.0 {
@@ -316,7 +331,7 @@ fn sqp(
 /// A cable's end-point map at forces `f` and length `l0`, its closure
 /// residual on geometry `g` (m), and its free length with that length's
 /// derivatives in (H, V_A, l0).
-fn map_residual(
+pub(crate) fn map_residual(
     spec: &crate::model::CableSpec,
     g: &crate::geometry::CableGeometry,
     f: EndForces,

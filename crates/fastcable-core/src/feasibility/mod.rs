@@ -15,7 +15,10 @@
 //!   (the distribution is unique), its lowest and highest tension along
 //!   each cable; -inf where no catenary can hold the pose (a cable would
 //!   push, or sag to the ground).
-//! * Catenary, more cables: not available yet ([`CableError::InvalidInput`]).
+//! * Catenary, more cables: the same linear program on the catenary
+//!   equations, by sequential linear programming (see [`catenary`]).
+
+mod catenary;
 
 use crate::data::Data;
 use crate::error::{CableError, Result};
@@ -43,7 +46,7 @@ pub fn without_limits(model: &Manipulator) -> Result<Manipulator> {
 }
 
 /// The smallest distance of tensions (lowest, highest) inside their limits.
-fn distance(low: f64, high: f64, t_min: f64, t_max: f64) -> f64 {
+pub(crate) fn distance(low: f64, high: f64, t_min: f64, t_max: f64) -> f64 {
     (low - t_min).min(t_max - high)
 }
 
@@ -51,10 +54,9 @@ fn distance(low: f64, high: f64, t_min: f64, t_max: f64) -> f64 {
 /// `free` is [`without_limits`] of `model` (used by the catenary only).
 ///
 /// # Errors
-/// [`CableError::InvalidInput`] for a non-finite pose, a platform point on
-/// its anchor, or the catenary of a redundant robot;
-/// [`CableError::Singular`] for a singular wrench matrix; those of the
-/// catenary IK other than a slack cable.
+/// [`CableError::InvalidInput`] for a non-finite pose or a platform point on
+/// its anchor; [`CableError::Singular`] for a singular wrench matrix; those
+/// of the catenary IK other than a slack cable.
 pub fn wrench_margin(
     model: &Manipulator,
     free: &Manipulator,
@@ -67,7 +69,7 @@ pub fn wrench_margin(
     validate_pose(q, "poses")?;
     let cables = model.cables();
     match kind {
-        CableModel::Line => line_margin(model, q, data),
+        CableModel::Line => Ok(line_margin(model, q, data)?.unwrap_or(f64::INFINITY)),
         CableModel::Catenary if cables.len() == MIN_CABLES => {
             match ik_into(free, CableModel::Catenary, q, data, opts, out) {
                 Ok(()) => {}
@@ -82,30 +84,31 @@ pub fn wrench_margin(
             }
             Ok(margin)
         }
-        _ => Err(CableError::InvalidInput {
-            name: "cable",
-            value: cables.len() as f64,
-            reason: "the catenary's wrench feasibility of robots of more than six cables is not available yet; \
-                     the line model's is",
-        }),
+        CableModel::Catenary => {
+            crate::ik::check_data(model, data)?;
+            catenary::catenary_margin_redundant(model, q, data, opts, out)
+        }
     }
 }
 
 /// The line model's margin: the unique tensions' for six cables, the
-/// linear program's for more.
-fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Result<f64> {
+/// linear program's for more (its solution, with T_i = t_min,i + s + a_i,
+/// left in `data.lp.scratch.x` as (a (m,), upper slacks, s+, s-)); `None`
+/// where unbounded.
+pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
     let s = &mut data.ik;
     line_geometry_into(model, q, &mut s.geometry)?;
     if m == MIN_CABLES {
         signed_line_tensions(model, &s.geometry, &mut s.signed)?;
-        return Ok(s
-            .signed
-            .iter()
-            .zip(cables)
-            .map(|(t, c)| distance(*t, *t, c.tension_min, c.tension_max))
-            .fold(f64::INFINITY, f64::min));
+        return Ok(Some(
+            s.signed
+                .iter()
+                .zip(cables)
+                .map(|(t, c)| distance(*t, *t, c.tension_min, c.tension_max))
+                .fold(f64::INFINITY, f64::min),
+        ));
     }
     // Variables (a_1..a_m, b_1..b_k, s+, s-) >= 0 with T_i = t_min,i + s + a_i
     // and b_j the slack of the j-th finite upper limit: W a + (W 1) s = f - W
@@ -149,8 +152,8 @@ fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Result<f64> {
     lp.c[sp] = 1.0;
     lp.c[sm] = -1.0;
     match maximise(&lp.a, &lp.b, &lp.c, rows, cols, &mut lp.scratch) {
-        LpOutcome::Optimal(v) => Ok(v),
-        LpOutcome::Unbounded => Ok(f64::INFINITY),
+        LpOutcome::Optimal(v) => Ok(Some(v)),
+        LpOutcome::Unbounded => Ok(None),
         LpOutcome::Infeasible => Err(CableError::Singular {
             what: "wrench matrix (no tensions balance the platform)",
         }),

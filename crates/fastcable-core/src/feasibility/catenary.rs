@@ -1,0 +1,302 @@
+//! The catenary's wrench-feasibility margin of a redundant robot (m > 6):
+//!
+//! ```text
+//! maximise s   over the lengths l (m,) and the margin s   subject to
+//!     sum_i W_i F_i(l_i) = f                           (the platform's equilibrium)
+//!     lowest tension of cable i  >= t_min,i + s,  and >= a floor
+//!     highest tension of cable i <= t_max,i - s
+//! ```
+//!
+//! F_i(l_i) the end forces of the catenary through cable i's two end points
+//! at length l_i. It is solved by sequential linear programming with the
+//! cables' forces as unknowns beside their lengths, as the redundant IK's
+//! Newton (see `ik::redundant`): each step linearises every cable's closure
+//! (C_i dF_i + g_i dl_i = -r_i), the equilibrium and the tensions along
+//! the cables' curves, eliminates six length steps through the equilibrium
+//! and solves the linear program in the m - 6 others and s, bounded by a
+//! trust region. The optimum of such a problem is a vertex (as many active
+//! constraints as unknowns), where the steps are Newton's on the active
+//! constraints and converge quadratically. It starts from the line model's
+//! optimal distribution.
+//!
+//! The floor (1e-3 of the platform's weight over m, the catenary IK's) keeps
+//! every cable taut: a pose whose cables cannot all be held taut has margin
+//! -inf, as for six cables.
+
+use nalgebra::Vector2;
+
+use crate::catenary::{self, EndForces};
+use crate::data::Data;
+use crate::error::{CableError, Result};
+use crate::force::{catenary_solve, CableModel};
+use crate::ik::{
+    above_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, write_solution,
+    IkSolution,
+};
+use crate::lp::{maximise_free, LpOutcome};
+use crate::model::Manipulator;
+use crate::options::KinematicsOptions;
+use crate::pose::Pose;
+use crate::statics::{required_wrench, wrench_merit, wrench_ok};
+
+use super::{distance, line_margin};
+
+/// The trust region's caps: a step may change a cable's lowest tension by
+/// this fraction of itself, and its length by this fraction of its chord
+/// (the redundant IK's step bound).
+const TRUST: f64 = 0.5;
+const TRUST_LENGTH: f64 = 0.1;
+
+/// The catenary's margin (N) of a redundant robot at pose `q` (checked by
+/// the caller), with the maximising distribution in `out`.
+///
+/// # Errors
+/// [`CableError::Singular`] for a singular wrench matrix;
+/// [`CableError::NotConverged`] if the SLP does not converge within
+/// `opts.max_iterations` steps; those of the cable solves.
+pub(super) fn catenary_margin_redundant(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+) -> Result<f64> {
+    match slp(model, q, data, opts, false, out) {
+        Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),
+        other => other,
+    }
+}
+
+/// The SLP from the line model's optimum; `solved`: every cable that a step
+/// left far (1e-6 of its chord) from its curve is solved back onto it before
+/// the next (the fallback where the coupled Newton cycles).
+fn slp(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    solved: bool,
+    out: &mut IkSolution,
+) -> Result<f64> {
+    let cables = model.cables();
+    let m = cables.len();
+    // The line model's optimum over the pulleys (where there are) starts it;
+    // internal forces that raise every tension without bound do so for the
+    // catenary too (it tends to the straight line as its tension grows).
+    let Some(start) = line_margin(model, q, data)? else {
+        return Ok(f64::INFINITY);
+    };
+    let floor = 1e-3 * model.weight() / m as f64;
+    {
+        let (s, lp) = (&mut data.ik, &data.lp);
+        let x = &lp.scratch.x;
+        let mut j = 0;
+        for (i, c) in cables.iter().enumerate() {
+            s.signed[i] = c.tension_min + start + x[i];
+            j += usize::from(c.tension_max.is_finite());
+        }
+        debug_assert!(x.len() == m + j + 2);
+        straight_start(model, q, s, floor);
+    }
+    let wrench = required_wrench(model);
+    let k = m - 6;
+    let mut iterations = 0;
+    let mut step_norm = f64::INFINITY;
+    // Each cable's trust radius (m) and last step: a step that undoes half
+    // the last or more bounds the next to a quarter of its length (the
+    // linearisation zigzags between vertices where the optimum is not one,
+    // on a curved edge; Newton's steps near a vertex shrink faster than
+    // that), one that reaches the radius doubles it, within the caps.
+    data.lp.radius.fill(f64::INFINITY);
+    data.lp.last.fill(0.0);
+    loop {
+        let (s, lp) = (&mut data.ik, &mut data.lp);
+        let mut residual = wrench;
+        let mut closed = true;
+        for i in 0..m {
+            let (g, spec, l0) = (&s.geometry[i], &cables[i], s.state.lengths[i]);
+            if iterations == 0 {
+                // The straight seed is far from every curve: solved onto them.
+                s.state.forces[i] = catenary_solve(spec, g, l0, None, &opts.cable)?.forces;
+            }
+            let (mut ev, mut r, mut free) = map_residual(spec, g, s.state.forces[i], l0);
+            if solved && iterations > 0 && r.norm() > 1e-6 * g.chord {
+                s.state.forces[i] = catenary_solve(spec, g, l0, Some(s.state.forces[i]), &opts.cable)?.forces;
+                (ev, r, free) = map_residual(spec, g, s.state.forces[i], l0);
+            }
+            let f = s.state.forces[i];
+            let norm = r.norm();
+            if !norm.is_finite() {
+                return Err(CableError::NotConverged {
+                    iterations,
+                    residual: norm,
+                });
+            }
+            closed &= norm <= opts.length_tolerance * g.chord + 8.0 * f64::EPSILON * l0.max(g.chord);
+            residual -= s.maps[i] * Vector2::new(f.horizontal, f.vertical_a);
+            let cinv = compliance_inverse(&ev).ok_or(CableError::Singular {
+                what: "cable compliance",
+            })?;
+            let rate = -(cinv * Vector2::new(ev.d_length[0], ev.d_length[1]));
+            let correction = -(cinv * r);
+            let fc = EndForces {
+                horizontal: (f.horizontal + correction.x).max(0.1 * f.horizontal),
+                vertical_a: f.vertical_a + correction.y,
+            };
+            let (_, [lh, lv, lt]) = free;
+            let dfree = lh * rate.x + lv * rate.y + lt;
+            let ((low, dlow), _) = tension_rates(fc, rate, free.0, dfree, spec.cable.w);
+            let [(ta, dta), (tb, dtb)] = end_tension_rates(fc, rate, free.0, dfree, spec.cable.w);
+            s.free[i] = free;
+            s.a[i] = correction;
+            s.b[i] = rate;
+            s.columns[i] = s.maps[i] * rate;
+            lp.tensions[i] = [low, dlow, ta, dta, tb, dtb];
+        }
+        if closed && wrench_ok(model, &residual, opts.wrench_tolerance) && step_norm <= opts.length_tolerance {
+            let mut margin = f64::INFINITY;
+            for (i, spec) in cables.iter().enumerate() {
+                let (low, high) = catenary::tension_range(s.state.forces[i], s.free[i].0, spec.cable);
+                margin = margin.min(distance(low, high, spec.tension_min, spec.tension_max));
+                s.active[i] = 0;
+            }
+            write_solution(
+                model,
+                CableModel::Catenary,
+                &s.geometry,
+                &s.active,
+                &s.state.lengths,
+                &s.state.forces,
+                iterations,
+                wrench_merit(model, &residual).sqrt(),
+                out,
+            )?;
+            return match above_ground(model, &s.geometry, out) {
+                Ok(()) => Ok(margin),
+                Err(CableError::SlackCable { .. }) => Ok(f64::NEG_INFINITY),
+                Err(e) => Err(e),
+            };
+        }
+        if iterations >= opts.max_iterations {
+            return Err(CableError::NotConverged {
+                iterations,
+                residual: step_norm,
+            });
+        }
+        iterations += 1;
+        // The equilibrium of the step: sum J_i d_i = residual - sum W_i dF_i,
+        // six steps in terms of the k free ones.
+        let mut rhs = residual;
+        for i in 0..m {
+            rhs -= s.maps[i] * s.a[i];
+        }
+        crate::linalg::eliminate6(
+            &s.columns[..m],
+            &rhs,
+            &mut lp.work,
+            &mut lp.basis,
+            "wrench matrix of the length steps",
+        )?;
+        // d_i = e_i + sum_j coef_ij z_j, z_j = d_{free j} / cap_{free j}
+        // (unknowns of the trust region's scale); the region widened where
+        // no step within it keeps every cable above its floor.
+        lp.free.clear();
+        lp.free.extend((0..m).filter(|j| !lp.basis.contains(j)));
+        let mut solved = false;
+        for trust_scale in [1.0, 10.0, 100.0, 1000.0] {
+            for i in 0..m {
+                let [low, dlow, ..] = lp.tensions[i];
+                let cap = (TRUST * low / dlow.abs()).min(TRUST_LENGTH * s.geometry[i].chord);
+                lp.unit[i] = trust_scale * cap;
+                lp.trust[i] = trust_scale * lp.radius[i].min(cap);
+            }
+            match step_lp(cables, floor, lp) {
+                LpOutcome::Optimal(_) => {
+                    solved = true;
+                    break;
+                }
+                LpOutcome::Infeasible => {}
+                LpOutcome::Unbounded => {
+                    return Err(CableError::NotConverged {
+                        iterations,
+                        residual: f64::INFINITY,
+                    })
+                }
+            }
+        }
+        if !solved {
+            return Ok(f64::NEG_INFINITY);
+        }
+        let n = k + 1;
+        step_norm = 0.0;
+        for i in 0..m {
+            let row = &lp.coef[i * n..(i + 1) * n];
+            let d = row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>();
+            step_norm = f64::max(step_norm, d.abs() / s.geometry[i].chord);
+            let (trust, last) = (lp.trust[i], lp.last[i]);
+            if d * last < 0.0 {
+                if d.abs() >= 0.5 * last.abs() {
+                    lp.radius[i] = 0.25 * d.abs();
+                }
+            } else if d.abs() >= 0.99 * trust {
+                lp.radius[i] = 2.0 * trust;
+            }
+            lp.last[i] = d;
+            let (rate, correction, f) = (s.b[i], s.a[i], s.state.forces[i]);
+            s.state.lengths[i] += d;
+            s.state.forces[i] = EndForces {
+                horizontal: (f.horizontal + correction.x + rate.x * d).max(0.1 * f.horizontal),
+                vertical_a: f.vertical_a + correction.y + rate.y * d,
+            };
+        }
+    }
+}
+
+/// The step's linear program in (z, s), z the free length steps over their
+/// trust regions' caps (units of one scale, whatever the radii): each cable's lower and upper limits, its floor and its trust
+/// region as rows g . (z, s) <= h, from the elimination in `lp.work`.
+fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data::LpData) -> LpOutcome {
+    let m = cables.len();
+    let k = m - 6;
+    let n = k + 1;
+    let width = m + 1;
+    lp.coef.clear();
+    lp.coef.resize(m * n, 0.0);
+    for (r, &i) in lp.basis.iter().enumerate() {
+        lp.coef[i * n + k] = lp.work[r * width + m];
+        for (j, &f) in lp.free.iter().enumerate() {
+            lp.coef[i * n + j] = -lp.work[r * width + f] * lp.unit[f];
+        }
+    }
+    for (j, &f) in lp.free.iter().enumerate() {
+        lp.coef[f * n + j] = lp.unit[f];
+    }
+    lp.g.clear();
+    lp.h.clear();
+    for (i, spec) in cables.iter().enumerate() {
+        let [low, dlow, ta, dta, tb, dtb] = lp.tensions[i];
+        let (row, e) = (&lp.coef[i * n..i * n + k], lp.coef[i * n + k]);
+        let mut push = |scale: f64, s_coef: f64, bound: f64| {
+            lp.g.extend(row.iter().map(|c| scale * c));
+            lp.g.push(s_coef);
+            lp.h.push(bound - scale * e);
+        };
+        // low + dlow d >= t_min + s, and >= the floor
+        push(-dlow, 1.0, low - spec.tension_min);
+        push(-dlow, 0.0, low - floor);
+        // both ends' tensions + their rates d <= t_max - s (their larger is
+        // the highest, where it switches ends not smooth)
+        if spec.tension_max.is_finite() {
+            push(dta, 1.0, spec.tension_max - ta);
+            push(dtb, 1.0, spec.tension_max - tb);
+        }
+        // |d| <= trust
+        push(1.0, 0.0, lp.trust[i]);
+        push(-1.0, 0.0, lp.trust[i]);
+    }
+    lp.c.clear();
+    lp.c.resize(n, 0.0);
+    lp.c[k] = 1.0;
+    let p = lp.h.len();
+    maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch)
+}
