@@ -43,11 +43,13 @@ def poses(rng: np.random.Generator, n: int, centre, radius: float, dz: float, ti
     return q
 
 
-def linprog_margin(robot: fc.Manipulator, q) -> float:
-    """max s subject to W T = m g e_z, t_min + s <= T <= t_max - s, by HiGHS."""
+def linprog_margin(robot: fc.Manipulator, q, external=None) -> float:
+    """max s subject to W T = m g e_z - external, t_min + s <= T <= t_max - s, by HiGHS."""
     w_mat, _ = ref.line_wrench_matrix(robot.towers, robot.attachments, q)
     m = robot.n_cables
     f = np.array([0, 0, robot.mass * robot.gravity, 0, 0, 0])
+    if external is not None:
+        f = f - np.asarray(external, dtype=float)
     lo, hi = robot.tension_min, robot.tension_max
     a_ub, b_ub = [], []
     for i in range(m):
@@ -184,3 +186,45 @@ def test_single_poses_masks_and_infinite_margins() -> None:
     for cable in ("line", "catenary"):
         assert opposed.wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], cable).margin == np.inf
         assert np.isfinite(suspended.wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], cable).margin)
+
+
+#: Wind on the platform: 120 N along x, 75 N along -y, with a moment of
+#: 9 N m about z; a downward pull of 10 kg, and a lift of as much.
+WIND = [120.0, -75.0, 0.0, 0.0, 0.0, 9.0]
+PULL = [0.0, 0.0, -98.1, 0.0, 0.0, 0.0]
+LIFT = [0.0, 0.0, 98.1, 0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_external_wrenches_and_sets_of_them(name: str) -> None:
+    robot = ROBOTS[name]()
+    q = poses(np.random.default_rng(3), 40, CENTRES[name], *SPREAD[name])
+    # the line model against linprog with the same external wrench
+    got = robot.wrench_feasible(q, "line", wrench=WIND)
+    want = np.array([linprog_margin(robot, p, WIND) for p in q])
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+    assert np.max(np.abs(got.margin - robot.wrench_feasible(q, "line").margin)) > 1.0
+    # a downward pull is a heavier platform, for both cable models
+    cfg = robot.config
+    cfg["platform"]["mass_kg"] = robot.mass + 10.0
+    heavier = fc.Manipulator.from_dict(cfg)
+    for cable in ("line", "catenary"):
+        pulled = robot.wrench_feasible(q, cable, wrench=PULL, on_error="mask")
+        same = heavier.wrench_feasible(q, cable, on_error="mask")
+        ok = np.isfinite(same.margin)
+        np.testing.assert_array_equal(ok, np.isfinite(pulled.margin))
+        np.testing.assert_allclose(pulled.margin[ok], same.margin[ok], rtol=1e-9, atol=1e-7)
+    # a set of wrenches: the smallest margin of the single ones, and which
+    # (the wind or the lift, depending on the pose)
+    loads = [WIND, LIFT]
+    both = robot.wrench_feasible(q, "catenary", wrench=loads, on_error="mask")
+    single = np.stack(
+        [robot.wrench_feasible(q, "catenary", wrench=w, on_error="mask").margin for w in loads]
+    )
+    np.testing.assert_array_equal(both.margin, np.min(single, axis=0))
+    np.testing.assert_array_equal(both.worst, np.argmin(single, axis=0))
+    assert set(both.worst.tolist()) == {0, 1}
+    np.testing.assert_array_equal(both.feasible, both.margin >= 0)
+    for bad in ([1.0, 2.0], [[np.nan, 0, 0, 0, 0, 0]], np.zeros((0, 6))):
+        with pytest.raises(ValueError, match="wrench"):
+            robot.wrench_feasible(q[0], "line", wrench=bad)

@@ -106,4 +106,14 @@ def test_workspace_report_for_both_models(tmp_path) -> None:
     res8 = json.loads((out8 / "results.json").read_text())
     assert set(res8["volumes_m3"]) == {"line", "catenary"}
     assert all(v > 0 for v in res8["volumes_m3"].values())
+    # a set of wind loads to hold: a smaller workspace, said in the report
+    wind = ["--wrench", "150", "0", "0", "0", "0", "0", "--wrench", "0", "150", "0", "0", "0", "0"]
+    out9 = tmp_path / "cogiro-wind"
+    args = ["workspace", "--model", "cogiro", "--grid", "9", "-o", str(out9), "--quiet"]
+    assert cli.main([*args, *wind]) == 0
+    res9 = json.loads((out9 / "results.json").read_text())
+    assert len(res9["external_wrenches"]) == 2
+    for cable, volume in res9["volumes_m3"].items():
+        assert volume < res8["volumes_m3"][cable]
+    assert "external wrenches" in (out9 / "report.md").read_text()
     assert cli.main(["workspace", "--grid", "2", "-o", str(out), "--quiet"]) == 2

@@ -130,11 +130,12 @@ class Model:
         self,
         poses: _F,
         cable: str,
+        wrenches: _F,
         *,
         tolerance: float,
         max_iterations: int,
         raise_errors: bool,
-    ) -> tuple[_F, _S]: ...
+    ) -> tuple[_F, _F, _S]: ...
     def stiffness(
         self,
         poses: _F,

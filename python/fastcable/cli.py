@@ -7,6 +7,7 @@
     fastcable fk L1 ... Lm [--guess X Y Z A B G] ...
     fastcable fk -i LENGTHS.csv ...
     fastcable workspace [--model NAME | --config FILE] [--cable both|catenary|line] [-o DIR]
+                        [--wrench FX FY FZ MX MY MZ ...]
 
 ``-i/--input`` names what is read, ``--format`` and ``-o/--output`` what is
 written. Usage errors (unknown options, a wrong count of numbers) exit with
@@ -207,6 +208,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     wsp.add_argument(
         "--grid", type=int, default=41, metavar="N", help="grid points per axis (default: 41)"
+    )
+    wsp.add_argument(
+        "--wrench",
+        type=float,
+        nargs=6,
+        action="append",
+        metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
+        help="an external wrench the platform must hold besides its weight: force (N) at "
+        "its centre and moment (N m) about it, inertial frame; repeat for a set, each held "
+        "on its own",
     )
     wsp.add_argument("--quiet", action="store_true", help="no progress or summary")
     _model_options(wsp)
@@ -482,6 +493,7 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
             name=name,
             cables=cables,
             n=args.grid,
+            wrench=args.wrench,
             progress=lambda step: bar.update(task, description=step),
         )
     if not args.quiet:

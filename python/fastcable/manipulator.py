@@ -26,6 +26,7 @@ from fastcable._arrays import (
     CableName,
     Distribution,
     OnError,
+    as_float_array,
     as_row,
     as_rows,
     as_rows6,
@@ -210,11 +211,15 @@ class WrenchFeasibility:
         (a cable would push or sag to the ground), NaN in failed rows.
     status : ndarray of int8
         0 where determined, else a code of ``fastcable.STATUS`` (``on_error="mask"``).
+    worst : ndarray of int, () or (n,)
+        Under a set of wrenches: the index of the one that sets the margin
+        (0 for a single wrench or none).
     """
 
     feasible: npt.NDArray[np.bool_]
     margin: Float
     status: npt.NDArray[np.int8]
+    worst: npt.NDArray[np.intp]
 
 
 class Manipulator:
@@ -508,6 +513,7 @@ class Manipulator:
         poses: npt.ArrayLike,
         cable: CableName = "catenary",
         *,
+        wrench: npt.ArrayLike | None = None,
         on_error: OnError = "raise",
         tolerance: float = 1e-12,
         max_iterations: int = 60,
@@ -530,23 +536,41 @@ class Manipulator:
             Poses (m, rad).
         cable : {"catenary", "line"}
             Cable model.
+        wrench : array_like, (6,) or (k, 6), optional
+            External wrench on the platform besides its weight: force at O'
+            (N) and moment about O' (N m), inertial frame (e.g. wind on the
+            feed). With k wrenches the platform must hold each of them (one
+            at a time, each with its own distribution): the margin is the
+            smallest over them and ``worst`` names the one that sets it.
+            Default: the weight alone.
         on_error, tolerance, max_iterations
             As for :meth:`ik`.
         """
         q, single = as_rows6(poses, "poses")
         tol, its_max = check_options(tolerance, max_iterations)
-        margin, status = self._core.wrench_margin(
+        if wrench is None:
+            loads = np.zeros((0, 6))
+        else:
+            loads = np.ascontiguousarray(np.atleast_2d(as_float_array(wrench, "wrench")))
+            if loads.ndim != 2 or loads.shape[1] != 6 or loads.shape[0] == 0:
+                raise invalid("wrench", loads.shape, "must have shape (6,) or (k, 6), k >= 1")
+            if not np.all(np.isfinite(loads)):
+                raise invalid("wrench", loads.tolist(), "must be finite")
+        margin, worst, status = self._core.wrench_margin(
             q,
             check_cable(cable),
+            loads,
             tolerance=tol,
             max_iterations=its_max,
             raise_errors=raise_errors(on_error),
         )
         feasible = np.asarray(margin >= 0.0)
+        index = np.where(np.isfinite(worst), worst, 0).astype(np.intp)
         return WrenchFeasibility(
             feasible=_out(feasible, single),
             margin=_out(margin, single),
             status=_out(status, single),
+            worst=_out(index, single),
         )
 
     def stiffness(

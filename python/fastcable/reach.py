@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fastcable._arrays import CableName, as_float_array, invalid
-from fastcable.manipulator import Manipulator
+from fastcable.manipulator import Manipulator, WrenchFeasibility
 
 __all__ = ["Boundary", "MarginGrid", "boundary_rays", "margin_grid", "trajectory_margin"]
 
@@ -74,14 +74,16 @@ def margin_grid(
     *,
     cable: CableName = "catenary",
     orientation: Orientation = (0.0, 0.0, 0.0),
+    wrench: npt.ArrayLike | None = None,
 ) -> MarginGrid:
-    """The margin (N) on the grid ``x`` x ``y`` x ``z`` (evenly spaced axes, m)."""
+    """The margin (N) on the grid ``x`` x ``y`` x ``z`` (evenly spaced axes, m);
+    ``wrench`` as for :meth:`fastcable.Manipulator.wrench_feasible`."""
     axes = [as_float_array(a, n).ravel() for a, n in ((x, "x"), (y, "y"), (z, "z"))]
     for a, n in zip(axes, "xyz", strict=True):
         if a.size < 2 or not np.all(np.diff(a) > 0):
             raise invalid(n, a, "must be increasing, with at least 2 values")
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    ws = robot.wrench_feasible(_poses(mesh, orientation), cable, on_error="mask")
+    ws = robot.wrench_feasible(_poses(mesh, orientation), cable, wrench=wrench, on_error="mask")
     shape = tuple(a.size for a in axes)
     margin = ws.margin.reshape(shape)
     cell = float(np.prod([(a[-1] - a[0]) / (a.size - 1) for a in axes]))
@@ -138,12 +140,14 @@ def boundary_rays(
     cable: CableName = "catenary",
     orientation: Orientation = (0.0, 0.0, 0.0),
     tol: float = 1e-4,
+    wrench: npt.ArrayLike | None = None,
 ) -> Boundary:
     """The feasible region's boundary by bisection along ``rays`` rays from ``centre``.
 
     Each ray is bisected on [0, ``max_radius``] (m) to ``tol`` (m) for the
     last feasible distance, all rays together in one batched call per
-    bisection step. The region is taken as star-shaped about the centre (a
+    bisection step; ``wrench`` as for
+    :meth:`fastcable.Manipulator.wrench_feasible`. The region is taken as star-shaped about the centre (a
     ray that re-enters the set beyond its first exit is not followed).
 
     Raises
@@ -160,19 +164,23 @@ def boundary_rays(
         raise invalid("tol", tol, "must be in (0, max_radius)")
     if isinstance(rays, bool) or not isinstance(rays, int) or rays < 4:
         raise invalid("rays", rays, "must be an integer >= 4")
-    ok = robot.wrench_feasible(_poses(c[None, :], orientation), cable, on_error="mask")
+
+    def feasible(points: Float) -> WrenchFeasibility:
+        return robot.wrench_feasible(
+            _poses(points, orientation), cable, wrench=wrench, on_error="mask"
+        )
+
+    ok = feasible(c[None, :])
     if not bool(ok.feasible[0]):
         raise invalid("centre", c.tolist(), f"is not wrench-feasible (margin {ok.margin[0]:.6g} N)")
     d = sphere_directions(rays)
     lo = np.zeros(rays)
     hi = np.full(rays, float(max_radius))
-    at_max = robot.wrench_feasible(_poses(c + hi[:, None] * d, orientation), cable, on_error="mask")
+    at_max = feasible(c + hi[:, None] * d)
     inside = at_max.feasible.copy()  # rays that reach the search radius
     while np.max(hi - lo) > tol:
         mid = 0.5 * (lo + hi)
-        ws = robot.wrench_feasible(
-            _poses(c + mid[:, None] * d, orientation), cable, on_error="mask"
-        )
+        ws = feasible(c + mid[:, None] * d)
         lo = np.where(ws.feasible, mid, lo)
         hi = np.where(ws.feasible, hi, mid)
     radii = np.where(inside, float(max_radius), lo)
@@ -190,12 +198,17 @@ def boundary_rays(
 
 
 def trajectory_margin(
-    robot: Manipulator, poses: npt.ArrayLike, *, cable: CableName = "catenary"
+    robot: Manipulator,
+    poses: npt.ArrayLike,
+    *,
+    cable: CableName = "catenary",
+    wrench: npt.ArrayLike | None = None,
 ) -> tuple[Float, int | None]:
     """The margin (N) at each sample of a trajectory (poses (n, 6)), and the
-    index of the first sample that is not wrench-feasible (None if all are)."""
+    index of the first sample that is not wrench-feasible (None if all are);
+    ``wrench`` as for :meth:`fastcable.Manipulator.wrench_feasible`."""
     ws = robot.wrench_feasible(
-        np.atleast_2d(as_float_array(poses, "poses")), cable, on_error="mask"
+        np.atleast_2d(as_float_array(poses, "poses")), cable, wrench=wrench, on_error="mask"
     )
     bad = np.flatnonzero(~ws.feasible)
     return ws.margin, (int(bad[0]) if bad.size else None)

@@ -63,6 +63,7 @@ def write_workspace_report(
     cables: Sequence[CableName] = ("line", "catenary"),
     n: int = 41,
     section_n: int = 161,
+    wrench: npt.ArrayLike | None = None,
     progress: Progress | None = None,
 ) -> WorkspaceReport:
     """Map the wrench-feasible workspace of ``robot`` and write the report into ``out``.
@@ -80,6 +81,9 @@ def write_workspace_report(
         Grid points per axis of the volume grid (n^3 poses per cable model).
     section_n : int
         Grid points per axis of each cross section.
+    wrench : array_like, (6,) or (k, 6), optional
+        External wrench(es) the platform must hold besides its weight, as
+        for :meth:`fastcable.Manipulator.wrench_feasible`.
     progress : callable, optional
         Called with a description before each step.
     """
@@ -98,7 +102,7 @@ def write_workspace_report(
         say(f"{cable} volume grid ({n}^3 poses)")
         t = time.perf_counter()
         axes = [np.linspace(lo[k], hi[k], n) for k in range(3)]
-        grids[cable] = margin_grid(robot, *axes, cable=cable, orientation=angles)
+        grids[cable] = margin_grid(robot, *axes, cable=cable, orientation=angles, wrench=wrench)
         timings[f"{cable} grid"] = time.perf_counter() - t
     volumes = {c: g.volume_m3 for c, g in grids.items()}
     only: dict[str, float] = {}
@@ -120,14 +124,13 @@ def write_workspace_report(
         )
         margins: dict[str, Float] = {}
         for cable in used:
+            y: npt.ArrayLike
+            z: npt.ArrayLike
             if plane == "horizontal":
-                g = margin_grid(
-                    robot, u, v, [home[2], home[2] + 1e-9], cable=cable, orientation=angles
-                )
+                y, z = v, [home[2], home[2] + 1e-9]
             else:
-                g = margin_grid(
-                    robot, u, [home[1], home[1] + 1e-9], v, cable=cable, orientation=angles
-                )
+                y, z = [home[1], home[1] + 1e-9], v
+            g = margin_grid(robot, u, y, z, cable=cable, orientation=angles, wrench=wrench)
             margins[cable] = g.margin[:, 0, :] if plane == "vertical" else g.margin[:, :, 0]
         sections[plane] = {"u": u, "v": v, "margins": margins}
     say("figures")
@@ -140,6 +143,7 @@ def write_workspace_report(
         "box_m": {"lower": lo.tolist(), "upper": hi.tolist()},
         "orientation_rad": list(angles),
         "grid_points_per_axis": n,
+        "external_wrenches": [] if wrench is None else np.atleast_2d(wrench).tolist(),
         "volumes_m3": volumes,
         "only_one_feasible_m3": only,
         "timings_s": timings,
@@ -196,9 +200,16 @@ def _markdown(res: dict[str, Any], figures: dict[str, Path]) -> str:
         f"orientation {res['orientation_rad']} rad, over the box {res['box_m']['lower']} to",
         f"{res['box_m']['upper']} m ({res['grid_points_per_axis']}^3 grid points per cable model).",
         "",
-        "| cable model | feasible volume (m^3) |",
-        "|---|---|",
     ]
+    if res["external_wrenches"]:
+        lines += [
+            "Besides its weight the platform holds each of these external wrenches (force N at its",
+            "centre, moment N m about it, inertial frame): "
+            + "; ".join(str(w) for w in res["external_wrenches"])
+            + ".",
+            "",
+        ]
+    lines += ["| cable model | feasible volume (m^3) |", "|---|---|"]
     lines += [f"| {c} | {v:.4g} |" for c, v in res["volumes_m3"].items()]
     if res["only_one_feasible_m3"]:
         lines += ["", "| only one calls it feasible | volume (m^3) |", "|---|---|"]

@@ -9,6 +9,8 @@
 //! Kinematics batches answer in [`Rows`]: one row of values per input row,
 //! laid out as the function documents, with the solver's report per row.
 
+use nalgebra::Vector6;
+
 use crate::catenary::{self, Cable, EndForces, Solution, SolverOptions};
 use crate::data::Data;
 use crate::error::{CableError, Result};
@@ -423,26 +425,37 @@ pub fn stiffness_batch(
     ))
 }
 
-/// The wrench-feasibility margins (N) of many poses: rows of one value
-/// (see [`crate::feasibility`]).
+/// The wrench-feasibility margins (N) of many poses under a set of
+/// external wrenches (see [`feasibility::loads`]; none: the weight alone),
+/// each of which the platform must hold: rows of (the smallest margin over
+/// the wrenches, the index of the wrench that sets it).
 ///
 /// # Errors
-/// Those of [`feasibility::without_limits`] (none for a valid model).
+/// [`crate::CableError::InvalidInput`] for a non-finite wrench.
 pub fn wrench_margin_batch(
     model: &Manipulator,
     kind: CableModel,
     poses: &[Pose],
+    wrenches: &[Vector6<f64>],
     opts: &KinematicsOptions,
 ) -> Result<Rows> {
     opts.validate()?;
-    let free = feasibility::without_limits(model)?;
+    let loads = feasibility::loads(model, wrenches)?;
     Ok(run_rows(
         poses.len(),
-        1,
+        2,
         || (Data::new(model), IkSolution::new(model)),
         |(data, out), i, row| {
-            data.reset();
-            row[0] = feasibility::wrench_margin(model, &free, kind, &poses[i], data, opts, out)?;
+            let mut worst = (f64::INFINITY, 0);
+            for (k, (loaded, free)) in loads.iter().enumerate() {
+                data.reset();
+                let margin = feasibility::wrench_margin(loaded, free, kind, &poses[i], data, opts, out)?;
+                if margin < worst.0 || k == 0 {
+                    worst = (margin, k);
+                }
+            }
+            row[0] = worst.0;
+            row[1] = worst.1 as f64;
             Ok(Report::default())
         },
     ))

@@ -4,7 +4,7 @@
 //! mass and the environment. It is `Send + Sync` and derived state free;
 //! per-thread scratch state lives in [`crate::Data`].
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector6};
 
 use crate::catenary::Cable;
 use crate::error::{finite, positive, CableError, Result};
@@ -85,6 +85,10 @@ pub struct Manipulator {
     home: Pose,
     ground: f64,
     platform_scale: f64,
+    /// A wrench applied to the platform besides its weight (force at O',
+    /// N; moment about O', N m; inertial frame): zero, except in the
+    /// loaded copies that wrench feasibility makes.
+    external: Vector6<f64>,
 }
 
 /// The FAST 40 m similarity model of the paper's Table 1.
@@ -187,6 +191,7 @@ impl Manipulator {
             gravity: positive("gravity", gravity)?,
             home,
             ground: f64::NEG_INFINITY,
+            external: Vector6::zeros(),
         })
     }
 
@@ -220,6 +225,7 @@ impl Manipulator {
             gravity: GRAVITY_M_PER_S2,
             home: HOME_POSE,
             ground: GROUND_Z_M,
+            external: Vector6::zeros(),
         }
     }
 
@@ -286,6 +292,28 @@ impl Manipulator {
         }
         self.ground = ground;
         Ok(self)
+    }
+
+    /// The wrench applied to the platform besides its weight (N, N m about O').
+    #[must_use]
+    pub fn external_wrench(&self) -> &Vector6<f64> {
+        &self.external
+    }
+
+    /// The same manipulator with `wrench` (force at O', N; moment about O',
+    /// N m; inertial frame) applied to the platform besides its weight:
+    /// the load of [`crate::feasibility`]. IK balances it; FK does not
+    /// take it (its energy holds the weight only), so it is not public.
+    ///
+    /// # Errors
+    /// [`CableError::InvalidInput`] for a non-finite component.
+    pub(crate) fn loaded(&self, wrench: &Vector6<f64>) -> Result<Self> {
+        for &v in wrench.iter() {
+            finite("wrench", v)?;
+        }
+        let mut out = self.clone();
+        out.external = *wrench;
+        Ok(out)
     }
 
     /// A length scale of the platform for scaling moments (m): the largest

@@ -9,6 +9,7 @@
 mod pose;
 mod tracker;
 
+use nalgebra::Vector6;
 use std::sync::Mutex;
 
 use fastcable_core::batch::{self, Report, Rows};
@@ -806,32 +807,38 @@ impl Model {
         Ok((poses, hh, va, exits, wraps, its, res, status))
     }
 
-    /// Wrench-feasibility margins (n,) (N) of poses (n, 6), and the status
-    /// codes: raises for the first failed row when `raise_errors`, else NaN.
-    #[pyo3(signature = (poses, cable, *, tolerance, max_iterations, raise_errors))]
-    #[allow(clippy::type_complexity)]
+    /// Wrench-feasibility margins (n,) (N) of poses (n, 6) under each of
+    /// the external wrenches (k, 6) (k = 0: the weight alone), the index of
+    /// the wrench that sets each (n,), and the status codes: raises for the
+    /// first failed row when `raise_errors`, else NaN.
+    #[pyo3(signature = (poses, cable, wrenches, *, tolerance, max_iterations, raise_errors))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
     fn wrench_margin<'py>(
         &self,
         py: Python<'py>,
         poses: PyReadonlyArray2<'py, f64>,
         cable: &str,
+        wrenches: PyReadonlyArray2<'py, f64>,
         tolerance: f64,
         max_iterations: u32,
         raise_errors: bool,
-    ) -> PyResult<(Array1<'py>, Bound<'py, PyArray1<i8>>)> {
+    ) -> PyResult<(Array1<'py>, Array1<'py>, Bound<'py, PyArray1<i8>>)> {
         let kind = parse_model(cable)?;
         let q = rows6(&poses, "poses")?;
+        let loads: Vec<Vector6<f64>> = rows6(&wrenches, "wrench")?
+            .iter()
+            .map(|w| Vector6::from_column_slice(w))
+            .collect();
         let opts = options(tolerance, max_iterations, "min_norm")?;
         let model = &self.inner;
         let rows = py
-            .detach(|| batch::wrench_margin_batch(model, kind, q, &opts))
+            .detach(|| batch::wrench_margin_batch(model, kind, q, &loads, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        let (mut blocks, _, _, status) = split_rows(py, &rows, &[1], raise_errors)?;
-        let margin = blocks
-            .pop()
-            .ok_or_else(|| PyRuntimeError::new_err("margin rows have one block"))?
-            .reshape([q.len()])?;
-        Ok((margin, status))
+        let (blocks, _, _, status) = split_rows(py, &rows, &[1, 1], raise_errors)?;
+        let [margin, worst]: [Array2<'py>; 2] = blocks
+            .try_into()
+            .map_err(|_| PyRuntimeError::new_err("margin rows have two blocks"))?;
+        Ok((margin.reshape([q.len()])?, worst.reshape([q.len()])?, status))
     }
 
     /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and

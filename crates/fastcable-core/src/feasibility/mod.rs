@@ -20,6 +20,8 @@
 
 mod catenary;
 
+use nalgebra::Vector6;
+
 use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
@@ -42,7 +44,29 @@ pub fn without_limits(model: &Manipulator) -> Result<Manipulator> {
         .iter()
         .map(|c| c.with_limits(0.0, f64::INFINITY))
         .collect();
-    Manipulator::new(cables, model.mass(), model.gravity(), *model.home())?.with_ground(model.ground())
+    Manipulator::new(cables, model.mass(), model.gravity(), *model.home())?
+        .with_ground(model.ground())?
+        .loaded(model.external_wrench())
+}
+
+/// The robot under each of `wrenches` (force at O', N; moment about O', N m;
+/// inertial frame) besides its weight, each with its [`without_limits`]
+/// copy; the robot as it is where there are none.
+///
+/// # Errors
+/// [`CableError::InvalidInput`] for a non-finite wrench.
+pub fn loads(model: &Manipulator, wrenches: &[Vector6<f64>]) -> Result<Vec<(Manipulator, Manipulator)>> {
+    if wrenches.is_empty() {
+        return Ok(vec![(model.clone(), without_limits(model)?)]);
+    }
+    wrenches
+        .iter()
+        .map(|w| {
+            let loaded = model.loaded(w)?;
+            let free = without_limits(&loaded)?;
+            Ok((loaded, free))
+        })
+        .collect()
 }
 
 /// The smallest distance of tensions (lowest, highest) inside their limits.
