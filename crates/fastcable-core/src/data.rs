@@ -38,50 +38,46 @@ pub struct Data {
     pub(crate) lp: LpData,
 }
 
-/// A linear program's A (row-major), b, c and the simplex's scratch.
+/// The wrench-feasibility programs' data: the LP's rows g x <= h and
+/// objective c with the simplex's scratch; each cable's lowest tension, T_A
+/// and T_B with their rates along its curve (the catenary's SLP); the
+/// equilibrium's elimination, the free cables, each unknown's affine form
+/// in the free ones and their units; the SLP's trust radii and last steps.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LpData {
-    pub(crate) a: Vec<f64>,
-    pub(crate) b: Vec<f64>,
+    pub(crate) g: Vec<f64>,
+    pub(crate) h: Vec<f64>,
     pub(crate) c: Vec<f64>,
     pub(crate) scratch: crate::lp::LpScratch,
-    /// The catenary margin's SLP: each cable's lowest tension, T_A and T_B
-    /// with their rates along its curve, the equilibrium's elimination,
-    /// the free steps, the trust radii, each step's affine form in the free
-    /// steps, and the step LP's rows g . x <= h.
     pub(crate) tensions: Vec<[f64; 6]>,
     pub(crate) work: Vec<f64>,
     pub(crate) basis: Vec<usize>,
     pub(crate) free: Vec<usize>,
+    pub(crate) coef: Vec<f64>,
+    pub(crate) unit: Vec<f64>,
     pub(crate) trust: Vec<f64>,
     pub(crate) radius: Vec<f64>,
-    pub(crate) unit: Vec<f64>,
     pub(crate) last: Vec<f64>,
-    pub(crate) coef: Vec<f64>,
-    pub(crate) g: Vec<f64>,
-    pub(crate) h: Vec<f64>,
 }
 
 impl LpData {
-    /// Room for the margin LP of m cables: 6 + m rows, 2 m + 2 columns.
+    /// Room for the programs of m cables: 6 rows per cable in m - 5 unknowns.
     fn sized(m: usize) -> Self {
-        let (rows, cols) = (6 + m, 2 * m + 2);
+        let (rows, n) = (6 * m, m.saturating_sub(5));
         Self {
-            a: Vec::with_capacity(rows * cols),
-            b: Vec::with_capacity(rows),
-            c: Vec::with_capacity(cols),
-            scratch: crate::lp::LpScratch::sized(rows, cols),
+            g: Vec::with_capacity(rows * n),
+            h: Vec::with_capacity(rows),
+            c: Vec::with_capacity(n),
+            scratch: crate::lp::LpScratch::sized(n, rows),
             tensions: vec![[0.0; 6]; m],
             work: Vec::with_capacity(6 * (m + 1)),
             basis: Vec::with_capacity(6),
             free: Vec::with_capacity(m),
+            coef: Vec::with_capacity(m * n),
+            unit: vec![0.0; m],
             trust: vec![0.0; m],
             radius: vec![0.0; m],
-            unit: vec![0.0; m],
             last: vec![0.0; m],
-            coef: Vec::with_capacity(m * m),
-            g: Vec::with_capacity(5 * m * m),
-            h: Vec::with_capacity(5 * m),
         }
     }
 }

@@ -57,13 +57,13 @@ pub(crate) fn eliminate6(
         .fold(0.0f64, |a, (_, v)| a.max(v.abs()));
     basis.clear();
     for r in 0..6 {
-        // The largest remaining entry, in the rows from r and the columns not yet basic.
+        // The largest remaining entry, in the rows from r and the columns
+        // not yet basic (those rows' entries in basic columns are zero).
         let mut best = (0.0, r, 0);
         for i in r..6 {
-            for j in 0..m {
-                let v = work[i * width + j].abs();
-                if v > best.0 && !basis.contains(&j) {
-                    best = (v, i, j);
+            for (j, v) in work[i * width..i * width + m].iter().enumerate() {
+                if v.abs() > best.0 {
+                    best = (v.abs(), i, j);
                 }
             }
         }

@@ -32,6 +32,8 @@ pub(crate) struct LpScratch {
     pub(crate) x: Vec<f64>,
     /// The optimal multipliers of the last call's rows (the dual's solution).
     pub(crate) y: Vec<f64>,
+    /// The last call's optimal basis (a warm start).
+    optimal: Vec<usize>,
     /// The equality form of [`maximise_free`]'s problem.
     dual_a: Vec<f64>,
     dual_c: Vec<f64>,
@@ -46,6 +48,7 @@ impl LpScratch {
             row_factor: Vec::with_capacity(rows),
             x: Vec::with_capacity(cols),
             y: Vec::with_capacity(rows),
+            optimal: Vec::with_capacity(rows),
             dual_a: Vec::new(),
             dual_c: Vec::new(),
         }
@@ -59,63 +62,59 @@ const MAX_PIVOTS: usize = 10_000;
 const DANTZIG_PIVOTS: usize = 50;
 
 /// Maximises `c . x` under `a x = b` (`a` row-major, `rows` x `cols`),
-/// `x >= 0`.
-pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize, s: &mut LpScratch) -> LpOutcome {
-    // Columns: x (cols), artificials (rows), right-hand side; rows: the
-    // constraints, each scaled to unit largest coefficient and a
-    // non-negative right-hand side, then the objective.
+/// `x >= 0`; `warm`: from the last call's optimal basis (of a problem of
+/// the same shape) where it is still feasible, which skips phase one.
+pub(crate) fn maximise(
+    a: &[f64],
+    b: &[f64],
+    c: &[f64],
+    rows: usize,
+    cols: usize,
+    s: &mut LpScratch,
+    warm: bool,
+) -> LpOutcome {
     let width = cols + rows + 1;
     let rhs = width - 1;
-    s.tableau.clear();
-    s.tableau.resize((rows + 1) * width, 0.0);
-    s.basis.clear();
-    s.row_factor.clear();
-    let t = &mut s.tableau;
-    for r in 0..rows {
-        let row = &a[r * cols..(r + 1) * cols];
-        let scale = row
-            .iter()
-            .fold(b[r].abs(), |m, v| m.max(v.abs()))
-            .max(f64::MIN_POSITIVE);
-        let sign = if b[r] < 0.0 { -1.0 } else { 1.0 };
-        for j in 0..cols {
-            t[r * width + j] = sign * row[j] / scale;
-        }
-        t[r * width + cols + r] = 1.0;
-        t[r * width + rhs] = sign * b[r] / scale;
-        s.basis.push(cols + r);
-        s.row_factor.push(sign / scale);
-    }
-    // Phase one: minimise the artificials' sum, i.e. reduced costs
-    // d_j = -sum_r t[r][j] over the x columns (as a minimisation).
     let obj = rows * width;
-    for j in 0..cols {
-        t[obj + j] = -(0..rows).map(|r| t[r * width + j]).sum::<f64>();
-    }
-    t[obj + rhs] = -(0..rows).map(|r| t[r * width + rhs]).sum::<f64>();
     let tol = 1e-12;
-    if !run(t, &mut s.basis, rows, width, cols + rows, tol, Phase::One) {
-        return LpOutcome::Infeasible;
+    let mut started = false;
+    if warm && s.optimal.len() == rows && s.optimal.iter().all(|&j| j < cols) {
+        fill_tableau(a, b, rows, cols, s);
+        started = enter_basis(s, rows, width);
     }
-    let infeasibility: f64 = s
-        .basis
-        .iter()
-        .enumerate()
-        .filter(|(_, &v)| v >= cols)
-        .map(|(r, _)| t[r * width + rhs])
-        .sum();
-    let size = (0..rows).map(|r| t[r * width + rhs].abs()).fold(1.0, f64::max);
-    if infeasibility > 1e-9 * size {
-        return LpOutcome::Infeasible;
-    }
-    // Artificials still basic (at zero) leave where their row allows.
-    for r in 0..rows {
-        if s.basis[r] >= cols {
-            if let Some(j) = (0..cols).find(|&j| t[r * width + j].abs() > 1e-9) {
-                pivot(t, &mut s.basis, rows, width, r, j);
+    if !started {
+        fill_tableau(a, b, rows, cols, s);
+        let t = &mut s.tableau;
+        // Phase one: minimise the artificials' sum, i.e. reduced costs
+        // d_j = -sum_r t[r][j] over the x columns (as a minimisation).
+        for j in 0..cols {
+            t[obj + j] = -(0..rows).map(|r| t[r * width + j]).sum::<f64>();
+        }
+        t[obj + rhs] = -(0..rows).map(|r| t[r * width + rhs]).sum::<f64>();
+        if !run(t, &mut s.basis, rows, width, cols + rows, tol, Phase::One) {
+            return LpOutcome::Infeasible;
+        }
+        let infeasibility: f64 = s
+            .basis
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v >= cols)
+            .map(|(r, _)| t[r * width + rhs])
+            .sum();
+        let size = (0..rows).map(|r| t[r * width + rhs].abs()).fold(1.0, f64::max);
+        if infeasibility > 1e-9 * size {
+            return LpOutcome::Infeasible;
+        }
+        // Artificials still basic (at zero) leave where their row allows.
+        for r in 0..rows {
+            if s.basis[r] >= cols {
+                if let Some(j) = (0..cols).find(|&j| t[r * width + j].abs() > 1e-9) {
+                    pivot(t, &mut s.basis, rows, width, r, j);
+                }
             }
         }
     }
+    let t = &mut s.tableau;
     // Phase two: minimise -c.x over the x columns only.
     for j in 0..width {
         t[obj + j] = 0.0;
@@ -143,6 +142,8 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
             s.x[s.basis[r]] = t[r * width + rhs];
         }
     }
+    s.optimal.clear();
+    s.optimal.extend_from_slice(&s.basis);
     // The multipliers: the artificial columns' reduced costs are those of
     // the tableau's rows, c_B B^-1, undone by each row's factor.
     s.y.clear();
@@ -155,25 +156,40 @@ pub(crate) fn maximise(a: &[f64], b: &[f64], c: &[f64], rows: usize, cols: usize
 /// of n rows, however many the constraints (the cheap form for a few
 /// variables under many inequalities). The optimal x goes into the
 /// scratch's `x` (the dual's multipliers), the constraints' multipliers
-/// into `y`.
-pub(crate) fn maximise_free(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut LpScratch) -> LpOutcome {
+/// into `y`; `warm` as for [`maximise`].
+pub(crate) fn maximise_free(
+    g: &[f64],
+    h: &[f64],
+    c: &[f64],
+    p: usize,
+    n: usize,
+    s: &mut LpScratch,
+    warm: bool,
+) -> LpOutcome {
     let mut a = std::mem::take(&mut s.dual_a);
     let mut cost = std::mem::take(&mut s.dual_c);
     // Each constraint scaled to its largest coefficient (the dual's columns
     // then of one size; the primal's solution is unchanged).
-    let row_scale = |j: usize| {
-        let m = g[j * n..(j + 1) * n].iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    cost.clear();
+    cost.extend(g[..p * n].chunks_exact(n).map(|row| {
+        let m = row.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
         if m > 0.0 {
             1.0 / m
         } else {
             1.0
         }
-    };
+    }));
     a.clear();
-    a.extend((0..n).flat_map(|r| (0..p).map(move |j| g[j * n + r] * row_scale(j))));
-    cost.clear();
-    cost.extend((0..p).map(|j| -h[j] * row_scale(j)));
-    let outcome = maximise(&a, c, &cost, n, p, s);
+    a.resize(n * p, 0.0);
+    for (j, (row, scale)) in g[..p * n].chunks_exact(n).zip(&cost).enumerate() {
+        for (r, v) in row.iter().enumerate() {
+            a[r * p + j] = v * scale;
+        }
+    }
+    for (c, h) in cost.iter_mut().zip(&h[..p]) {
+        *c *= -h;
+    }
+    let outcome = maximise(&a, c, &cost, n, p, s, warm);
     s.dual_a = a;
     s.dual_c = cost;
     match outcome {
@@ -257,6 +273,61 @@ fn solve_square(a: &mut [f64], n: usize) -> bool {
         }
     }
     a.iter().all(|v| v.is_finite())
+}
+
+/// The tableau of `a x = b` with an artificial basis: columns x (cols),
+/// artificials (rows), right-hand side; rows the constraints, each scaled
+/// to unit largest coefficient and a non-negative right-hand side, then the
+/// objective (zero).
+fn fill_tableau(a: &[f64], b: &[f64], rows: usize, cols: usize, s: &mut LpScratch) {
+    let width = cols + rows + 1;
+    let rhs = width - 1;
+    s.tableau.clear();
+    s.tableau.resize((rows + 1) * width, 0.0);
+    s.basis.clear();
+    s.row_factor.clear();
+    let t = &mut s.tableau;
+    for r in 0..rows {
+        let row = &a[r * cols..(r + 1) * cols];
+        let scale = row
+            .iter()
+            .fold(b[r].abs(), |m, v| m.max(v.abs()))
+            .max(f64::MIN_POSITIVE);
+        let sign = if b[r] < 0.0 { -1.0 } else { 1.0 };
+        for j in 0..cols {
+            t[r * width + j] = sign * row[j] / scale;
+        }
+        t[r * width + cols + r] = 1.0;
+        t[r * width + rhs] = sign * b[r] / scale;
+        s.basis.push(cols + r);
+        s.row_factor.push(sign / scale);
+    }
+}
+
+/// Pivots the last optimal basis into the fresh tableau; whether it is a
+/// feasible basis there (else the tableau is left to be rebuilt).
+fn enter_basis(s: &mut LpScratch, rows: usize, width: usize) -> bool {
+    let rhs = width - 1;
+    for k in 0..rows {
+        let j = s.optimal[k];
+        let t = &s.tableau;
+        let best = (0..rows)
+            .filter(|&r| s.basis[r] >= width - 1 - rows)
+            .max_by(|&p, &q| t[p * width + j].abs().total_cmp(&t[q * width + j].abs()));
+        match best {
+            Some(r) if s.tableau[r * width + j].abs() > 1e-9 => pivot(&mut s.tableau, &mut s.basis, rows, width, r, j),
+            _ => return false,
+        }
+    }
+    let t = &mut s.tableau;
+    for r in 0..rows {
+        let v = t[r * width + rhs];
+        if v < -1e-12 {
+            return false;
+        }
+        t[r * width + rhs] = v.max(0.0);
+    }
+    true
 }
 
 /// Which phase a simplex run is in.
@@ -368,7 +439,7 @@ mod tests {
     fn solve(a: &[f64], b: &[f64], c: &[f64]) -> (LpOutcome, Vec<f64>) {
         let (rows, cols) = (b.len(), c.len());
         let mut s = LpScratch::sized(rows, cols);
-        let out = maximise(a, b, c, rows, cols, &mut s);
+        let out = maximise(a, b, c, rows, cols, &mut s, false);
         (out, s.x)
     }
 
@@ -399,7 +470,7 @@ mod tests {
     fn multipliers_of_the_rows() {
         let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
         let mut s = LpScratch::sized(2, 4);
-        let out = maximise(&a, &[4.0, 6.0], &[1.0, 1.0, 0.0, 0.0], 2, 4, &mut s);
+        let out = maximise(&a, &[4.0, 6.0], &[1.0, 1.0, 0.0, 0.0], 2, 4, &mut s, false);
         assert_eq!(out, LpOutcome::Optimal(2.8));
         assert!(
             (s.y[0] - 0.4).abs() < 1e-12 && (s.y[1] - 0.2).abs() < 1e-12,
@@ -416,11 +487,11 @@ mod tests {
     fn free_variables_under_inequalities() {
         let mut s = LpScratch::default();
         let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
-        let out = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut s);
+        let out = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut s, false);
         let LpOutcome::Optimal(v) = out else { panic!("{out:?}") };
         assert!((v - 2.8).abs() < 1e-12 && (s.x[0] - 1.6).abs() < 1e-12 && (s.x[1] - 1.2).abs() < 1e-12);
         // variables (x, t): t - x <= 0, t + x <= 1
-        let out = maximise_free(&[-1.0, 1.0, 1.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], 2, 2, &mut s);
+        let out = maximise_free(&[-1.0, 1.0, 1.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], 2, 2, &mut s, false);
         assert_eq!(out, LpOutcome::Optimal(0.5));
         assert!(
             (s.x[0] - 0.5).abs() < 1e-15 && (s.x[1] - 0.5).abs() < 1e-15,
@@ -428,11 +499,34 @@ mod tests {
             s.x
         );
         // max x with x <= 1 + y only: unbounded
-        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s);
+        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s, false);
         assert_eq!(out, LpOutcome::Unbounded);
         // x <= -1 and -x <= -1: infeasible
-        let out = maximise_free(&[1.0, -1.0], &[-1.0, -1.0], &[1.0], 2, 1, &mut s);
+        let out = maximise_free(&[1.0, -1.0], &[-1.0, -1.0], &[1.0], 2, 1, &mut s, false);
         assert_eq!(out, LpOutcome::Infeasible);
+    }
+
+    /// From the last optimal basis: the same answers as cold, on a problem
+    /// moved a little (the basis still optimal), and on one moved so far
+    /// that it is not (phase one again).
+    #[test]
+    fn warm_starts_give_the_cold_answers() {
+        let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
+        for h in [[4.0, 6.0, 10.0, 10.0], [4.1, 5.9, 10.0, 10.0], [-30.0, 6.0, 10.0, 40.0]] {
+            let mut cold = LpScratch::default();
+            let mut warm = LpScratch::default();
+            let first = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut warm, false);
+            assert!(matches!(first, LpOutcome::Optimal(_)));
+            let a = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut cold, false);
+            let b = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut warm, true);
+            let (LpOutcome::Optimal(a), LpOutcome::Optimal(b)) = (a, b) else {
+                panic!("{a:?} {b:?}")
+            };
+            assert!(
+                (a - b).abs() < 1e-12 && (cold.x[0] - warm.x[0]).abs() < 1e-12,
+                "{a} {b}"
+            );
+        }
     }
 
     #[test]

@@ -39,7 +39,7 @@ use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_merit, wrench_ok};
 
-use super::{distance, line_margin};
+use super::{affine_unknowns, distance, line_margin};
 
 /// The trust region's caps: a step may change a cable's lowest tension by
 /// this fraction of itself, and its length by this fraction of its chord
@@ -83,21 +83,11 @@ fn slp(
     // The line model's optimum over the pulleys (where there are) starts it;
     // internal forces that raise every tension without bound do so for the
     // catenary too (it tends to the straight line as its tension grows).
-    let Some(start) = line_margin(model, q, data)? else {
+    if line_margin(model, q, data)?.is_none() {
         return Ok(f64::INFINITY);
-    };
-    let floor = 1e-3 * model.weight() / m as f64;
-    {
-        let (s, lp) = (&mut data.ik, &data.lp);
-        let x = &lp.scratch.x;
-        let mut j = 0;
-        for (i, c) in cables.iter().enumerate() {
-            s.signed[i] = c.tension_min + start + x[i];
-            j += usize::from(c.tension_max.is_finite());
-        }
-        debug_assert!(x.len() == m + j + 2);
-        straight_start(model, q, s, floor);
     }
+    let floor = 1e-3 * model.weight() / m as f64;
+    straight_start(model, q, &mut data.ik, floor);
     let wrench = required_wrench(model);
     let k = m - 6;
     let mut iterations = 0;
@@ -200,8 +190,6 @@ fn slp(
         // d_i = e_i + sum_j coef_ij z_j, z_j = d_{free j} / cap_{free j}
         // (unknowns of the trust region's scale); the region widened where
         // no step within it keeps every cable above its floor.
-        lp.free.clear();
-        lp.free.extend((0..m).filter(|j| !lp.basis.contains(j)));
         let mut solved = false;
         for trust_scale in [1.0, 10.0, 100.0, 1000.0] {
             for i in 0..m {
@@ -210,7 +198,7 @@ fn slp(
                 lp.unit[i] = trust_scale * cap;
                 lp.trust[i] = trust_scale * lp.radius[i].min(cap);
             }
-            match step_lp(cables, floor, lp) {
+            match step_lp(cables, floor, lp, iterations > 1) {
                 LpOutcome::Optimal(_) => {
                     solved = true;
                     break;
@@ -254,23 +242,13 @@ fn slp(
 
 /// The step's linear program in (z, s), z the free length steps over their
 /// trust regions' caps (units of one scale, whatever the radii): each cable's lower and upper limits, its floor and its trust
-/// region as rows g . (z, s) <= h, from the elimination in `lp.work`.
-fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data::LpData) -> LpOutcome {
+/// region as rows g . (z, s) <= h, from the elimination in `lp.work`;
+/// `warm`: from the last step's optimal basis (the same rows).
+fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data::LpData, warm: bool) -> LpOutcome {
     let m = cables.len();
     let k = m - 6;
     let n = k + 1;
-    let width = m + 1;
-    lp.coef.clear();
-    lp.coef.resize(m * n, 0.0);
-    for (r, &i) in lp.basis.iter().enumerate() {
-        lp.coef[i * n + k] = lp.work[r * width + m];
-        for (j, &f) in lp.free.iter().enumerate() {
-            lp.coef[i * n + j] = -lp.work[r * width + f] * lp.unit[f];
-        }
-    }
-    for (j, &f) in lp.free.iter().enumerate() {
-        lp.coef[f * n + j] = lp.unit[f];
-    }
+    affine_unknowns(lp, m);
     lp.g.clear();
     lp.h.clear();
     for (i, spec) in cables.iter().enumerate() {
@@ -298,5 +276,5 @@ fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data:
     lp.c.resize(n, 0.0);
     lp.c[k] = 1.0;
     let p = lp.h.len();
-    maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch)
+    maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, warm)
 }

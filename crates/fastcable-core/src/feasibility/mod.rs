@@ -10,7 +10,7 @@
 //! * Line model, six cables: the unique tensions T = W^-1 f.
 //! * Line model, more: the linear program
 //!   `max s  s.t.  W T = f,  t_min + s <= T <= t_max - s`, solved exactly
-//!   (see [`crate::lp`]) in T_i = t_min,i + s + a_i, a_i >= 0.
+//!   (see [`crate::lp`]) in the tensions the equilibrium leaves free.
 //! * Catenary, six cables: the catenary IK of the robot without its limits
 //!   (the distribution is unique), its lowest and highest tension along
 //!   each cable; -inf where no catenary can hold the pose (a cable would
@@ -27,7 +27,7 @@ use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::line_geometry_into;
 use crate::ik::{ik_into, validate_pose, IkSolution};
-use crate::lp::{maximise, LpOutcome};
+use crate::lp::{maximise_free, LpOutcome};
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -116,9 +116,13 @@ pub fn wrench_margin(
 }
 
 /// The line model's margin: the unique tensions' for six cables, the
-/// linear program's for more (its solution, with T_i = t_min,i + s + a_i,
-/// left in `data.lp.scratch.x` as (a (m,), upper slacks, s+, s-)); `None`
-/// where unbounded.
+/// linear program's for more, with the maximising tensions in
+/// `data.ik.signed`; `None` where unbounded (internal forces raise every
+/// tension without bound).
+///
+/// The program `max s  s.t.  W T = f,  t_min + s <= T <= t_max - s` is
+/// solved in the m - 6 tensions left free by eliminating six through the
+/// equilibrium, and s: its dual has m - 5 rows.
 pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
@@ -134,52 +138,74 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
                 .fold(f64::INFINITY, f64::min),
         ));
     }
-    // Variables (a_1..a_m, b_1..b_k, s+, s-) >= 0 with T_i = t_min,i + s + a_i
-    // and b_j the slack of the j-th finite upper limit: W a + (W 1) s = f - W
-    // t_min, and a_i + 2 s + b_j = t_max,i - t_min,i.
-    let upper: usize = cables.iter().filter(|c| c.tension_max.is_finite()).count();
-    let rows = 6 + upper;
-    let cols = m + upper + 2;
+    for (c, g) in s.columns.iter_mut().zip(&s.geometry) {
+        *c = wrench_column(g);
+    }
     let lp = &mut data.lp;
-    lp.a.clear();
-    lp.a.resize(rows * cols, 0.0);
-    lp.b.clear();
-    lp.b.resize(rows, 0.0);
-    lp.c.clear();
-    lp.c.resize(cols, 0.0);
-    let (sp, sm) = (m + upper, m + upper + 1);
-    let wrench = required_wrench(model);
-    for r in 0..6 {
-        lp.b[r] = wrench[r];
-    }
-    for (i, (g, c)) in s.geometry.iter().zip(cables).enumerate() {
-        let w = wrench_column(g);
-        for r in 0..6 {
-            lp.a[r * cols + i] = w[r];
-            lp.a[r * cols + sp] += w[r];
-            lp.a[r * cols + sm] -= w[r];
-            lp.b[r] -= w[r] * c.tension_min;
-        }
-    }
-    let mut j = 0;
+    crate::linalg::eliminate6(
+        &s.columns[..m],
+        &required_wrench(model),
+        &mut lp.work,
+        &mut lp.basis,
+        "wrench matrix (no tensions balance the platform)",
+    )?;
+    // The free tensions in units of the platform's weight per cable.
+    lp.unit.fill(model.weight() / m as f64);
+    affine_unknowns(lp, m);
+    let k = m - 6;
+    let n = k + 1;
+    lp.g.clear();
+    lp.h.clear();
     for (i, c) in cables.iter().enumerate() {
+        let (row, e) = (&lp.coef[i * n..i * n + k], lp.coef[i * n + k]);
+        // T >= t_min + s, and T <= t_max - s
+        lp.g.extend(row.iter().map(|v| -v));
+        lp.g.push(1.0);
+        lp.h.push(e - c.tension_min);
         if c.tension_max.is_finite() {
-            let r = 6 + j;
-            lp.a[r * cols + i] = 1.0;
-            lp.a[r * cols + m + j] = 1.0;
-            lp.a[r * cols + sp] = 2.0;
-            lp.a[r * cols + sm] = -2.0;
-            lp.b[r] = c.tension_max - c.tension_min;
-            j += 1;
+            lp.g.extend_from_slice(row);
+            lp.g.push(1.0);
+            lp.h.push(c.tension_max - e);
         }
     }
-    lp.c[sp] = 1.0;
-    lp.c[sm] = -1.0;
-    match maximise(&lp.a, &lp.b, &lp.c, rows, cols, &mut lp.scratch) {
-        LpOutcome::Optimal(v) => Ok(Some(v)),
+    let p = lp.h.len();
+    lp.c.clear();
+    lp.c.resize(n, 0.0);
+    lp.c[k] = 1.0;
+    match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false) {
+        LpOutcome::Optimal(v) => {
+            for (i, t) in s.signed[..m].iter_mut().enumerate() {
+                let row = &lp.coef[i * n..(i + 1) * n];
+                *t = row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>();
+            }
+            Ok(Some(v))
+        }
         LpOutcome::Unbounded => Ok(None),
         LpOutcome::Infeasible => Err(CableError::Singular {
             what: "wrench matrix (no tensions balance the platform)",
         }),
+    }
+}
+
+/// Each cable's unknown as an affine function of the m - 6 free ones from
+/// the elimination in `lp.work` (`lp.basis` the eliminated), each free one
+/// in units of its `lp.unit`: `x_i = coef[i][k] + sum_j coef[i][j] z_j`,
+/// `lp.free` the free cables, rows of k + 1 in `lp.coef`.
+pub(crate) fn affine_unknowns(lp: &mut crate::data::LpData, m: usize) {
+    let k = m - 6;
+    let n = k + 1;
+    let width = m + 1;
+    lp.free.clear();
+    lp.free.extend((0..m).filter(|j| !lp.basis.contains(j)));
+    lp.coef.clear();
+    lp.coef.resize(m * n, 0.0);
+    for (r, &i) in lp.basis.iter().enumerate() {
+        lp.coef[i * n + k] = lp.work[r * width + m];
+        for (j, &f) in lp.free.iter().enumerate() {
+            lp.coef[i * n + j] = -lp.work[r * width + f] * lp.unit[f];
+        }
+    }
+    for (j, &f) in lp.free.iter().enumerate() {
+        lp.coef[f * n + j] = lp.unit[f];
     }
 }
