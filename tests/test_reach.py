@@ -117,3 +117,28 @@ def test_workspace_report_for_both_models(tmp_path) -> None:
         assert volume < res8["volumes_m3"][cable]
     assert "external wrenches" in (out9 / "report.md").read_text()
     assert cli.main(["workspace", "--grid", "2", "-o", str(out), "--quiet"]) == 2
+
+
+def test_crown_margin_samples_the_workspace_with_its_lean() -> None:
+    # limits that hold part of the crown
+    robot = fc.fast_model(tension_min=300.0, tension_max=900.0)
+    ws = fc.workspace.DEFAULT_WORKSPACE
+    got = reach.crown_margin(robot, n=2000, seed=4, cable="line")
+    want = ws.sample(2000, np.random.default_rng(4))
+    np.testing.assert_array_equal(got.poses, want)
+    np.testing.assert_array_equal(got.margin, robot.wrench_feasible(want, "line").margin)
+    assert 0.0 < got.share < 1.0
+    assert got.volume_m3 == pytest.approx(got.share * np.pi * ws.radius**2 * ws.thickness)
+    # the lean: a rotation about the horizontal tangent, growing with the radius
+    from scipy.spatial.transform import Rotation
+
+    a, b, g = got.poses[:, 3], got.poses[:, 4], got.poses[:, 5]
+    rotvec = Rotation.from_euler("ZYX", np.column_stack([g, b, a])).as_rotvec()
+    r = np.hypot(got.poses[:, 0], got.poses[:, 1])
+    np.testing.assert_allclose(np.linalg.norm(rotvec, axis=1), ws.tilt * r / ws.radius, atol=1e-12)
+    np.testing.assert_allclose(rotvec[:, 2], 0.0, atol=1e-12)
+    np.testing.assert_allclose(
+        np.einsum("ij,ij->i", rotvec[:, :2], got.poses[:, :2]), 0.0, atol=1e-12
+    )
+    with pytest.raises(ValueError, match="n"):
+        reach.crown_margin(robot, n=0)

@@ -5,6 +5,9 @@ step, in parallel in Rust):
 
 * :func:`margin_grid`: the margin on a grid of positions (a box), with the
   feasible volume;
+* :func:`crown_margin`: the margin over a sphere-crown workspace (the
+  default one of conventions.md, or a model's), sampled uniformly in its
+  volume with its lean rule, with the feasible share and volume;
 * :func:`boundary_rays`: the boundary by bisection along rays from a centre
   (rays spread evenly over the sphere), as a closed triangle mesh of the
   star-shaped region it bounds, with that region's volume;
@@ -18,6 +21,7 @@ the position (a callable from positions (n, 3) to angles (n, 3), e.g.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,8 +30,17 @@ import numpy.typing as npt
 
 from fastcable._arrays import CableName, as_float_array, invalid
 from fastcable.manipulator import Manipulator, WrenchFeasibility
+from fastcable.workspace import Workspace, workspace_from_config
 
-__all__ = ["Boundary", "MarginGrid", "boundary_rays", "margin_grid", "trajectory_margin"]
+__all__ = [
+    "Boundary",
+    "CrownMargin",
+    "MarginGrid",
+    "boundary_rays",
+    "crown_margin",
+    "margin_grid",
+    "trajectory_margin",
+]
 
 Float = npt.NDArray[np.float64]
 Orientation = tuple[float, float, float] | Callable[[Float], Float]
@@ -90,6 +103,57 @@ def margin_grid(
     feasible = np.asarray(margin >= 0.0)
     ax, ay, az = axes
     return MarginGrid(ax, ay, az, margin, feasible, float(feasible.sum()) * cell)
+
+
+@dataclass(frozen=True)
+class CrownMargin:
+    """The margin over a sphere-crown workspace, sampled uniformly in its volume.
+
+    Attributes
+    ----------
+    poses : ndarray, (n, 6)
+        The samples, with the workspace's lean (m, rad).
+    margin : ndarray, (n,)
+        The wrench-feasibility margin (N) of each.
+    feasible : ndarray of bool, (n,)
+        ``margin >= 0``.
+    share : float
+        The feasible fraction of the samples: of the workspace's volume, to
+        sampling error (binomial, ``sqrt(share (1 - share) / n)``).
+    volume_m3 : float
+        ``share`` times the workspace's volume (``pi radius^2 thickness``).
+    """
+
+    poses: Float
+    margin: Float
+    feasible: npt.NDArray[np.bool_]
+    share: float
+    volume_m3: float
+
+
+def crown_margin(
+    robot: Manipulator,
+    workspace: Workspace | None = None,
+    *,
+    n: int = 10_000,
+    seed: int = 0,
+    cable: CableName = "catenary",
+    wrench: npt.ArrayLike | None = None,
+) -> CrownMargin:
+    """The margin (N) at ``n`` poses drawn uniformly in ``workspace``'s volume.
+
+    ``workspace`` defaults to the robot's own (its model file's
+    ``[workspace]``, else conventions.md's); each pose takes the workspace's
+    lean rule. ``wrench`` as for :meth:`fastcable.Manipulator.wrench_feasible`.
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise invalid("n", n, "must be an integer >= 1")
+    ws = workspace or workspace_from_config(robot.config.get("workspace"))
+    poses = ws.sample(n, np.random.default_rng(seed))
+    out = robot.wrench_feasible(poses, cable, wrench=wrench, on_error="mask")
+    share = float(np.mean(out.feasible))
+    volume = math.pi * ws.radius**2 * ws.thickness
+    return CrownMargin(poses, out.margin, np.asarray(out.feasible), share, share * volume)
 
 
 @dataclass(frozen=True)

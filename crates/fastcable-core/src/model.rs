@@ -89,6 +89,10 @@ pub struct Manipulator {
     /// N; moment about O', N m; inertial frame): zero, except in the
     /// loaded copies that wrench feasibility makes.
     external: Vector6<f64>,
+    /// The wrench the cables must supply (the weight, less `external`) and
+    /// the force scale of statics residuals, fixed with the fields above.
+    required: Vector6<f64>,
+    force_scale: f64,
 }
 
 /// The FAST 40 m similarity model of the paper's Table 1.
@@ -192,7 +196,10 @@ impl Manipulator {
             home,
             ground: f64::NEG_INFINITY,
             external: Vector6::zeros(),
-        })
+            required: Vector6::zeros(),
+            force_scale: 0.0,
+        }
+        .with_statics())
     }
 
     /// The FAST 40 m similarity model (Table 1) with its geometry of eqs. 18-19.
@@ -226,7 +233,10 @@ impl Manipulator {
             home: HOME_POSE,
             ground: GROUND_Z_M,
             external: Vector6::zeros(),
+            required: Vector6::zeros(),
+            force_scale: 0.0,
         }
+        .with_statics()
     }
 
     /// The cables, in order.
@@ -313,7 +323,32 @@ impl Manipulator {
         }
         let mut out = self.clone();
         out.external = *wrench;
-        Ok(out)
+        Ok(out.with_statics())
+    }
+
+    /// Fixes the wrench the cables must supply and the residuals' force
+    /// scale: the weight, or the external wrench's force (or moment over
+    /// the platform's scale) where larger.
+    fn with_statics(mut self) -> Self {
+        let weight = self.mass * self.gravity;
+        self.required = Vector6::new(0.0, 0.0, weight, 0.0, 0.0, 0.0) - self.external;
+        self.force_scale = weight
+            .max(self.external.fixed_rows::<3>(0).norm())
+            .max(self.external.fixed_rows::<3>(3).norm() / self.platform_scale);
+        self
+    }
+
+    /// The wrench the cables must supply at O' (N, N m): the weight,
+    /// upwards, less the external wrench.
+    #[must_use]
+    pub fn required_wrench(&self) -> &Vector6<f64> {
+        &self.required
+    }
+
+    /// The force scale of statics residuals (N).
+    #[must_use]
+    pub fn force_scale(&self) -> f64 {
+        self.force_scale
     }
 
     /// A length scale of the platform for scaling moments (m): the largest

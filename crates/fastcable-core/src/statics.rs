@@ -14,7 +14,7 @@ use crate::pose::{euler_rate_matrix, skew, Pose};
 /// less any external wrench on the platform.
 #[must_use]
 pub fn required_wrench(model: &Manipulator) -> Vector6<f64> {
-    Vector6::new(0.0, 0.0, model.weight(), 0.0, 0.0, 0.0) - model.external_wrench()
+    *model.required_wrench()
 }
 
 /// The wrench (force; moment about O') of a force `f` applied at lever arm `lever`.
@@ -35,11 +35,7 @@ pub fn wrench_column(g: &CableGeometry) -> Vector6<f64> {
 /// Force and moment scales of the statics residual (N, N m).
 #[must_use]
 pub fn wrench_scales(model: &Manipulator) -> (f64, f64) {
-    let w = model.external_wrench();
-    let fs = model
-        .weight()
-        .max(w.fixed_rows::<3>(0).norm())
-        .max(w.fixed_rows::<3>(3).norm() / model.platform_scale());
+    let fs = model.force_scale();
     (fs, fs * model.platform_scale())
 }
 
