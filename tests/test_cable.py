@@ -908,3 +908,13 @@ def test_profile():
     with pytest.raises(ValueError) as info:
         fc.catenary_profile(-1.0, V_A[0], l0[0], ea[0], w[0])
     assert info.value.argument == "H"
+
+
+def test_vertical_cable_at_the_joint_of_its_pieces_closes() -> None:
+    """A vertical cable as long as its height: V_A = 0 (taut, no stretch at A),
+    not a rounding hair below it, so that its shape closes."""
+    for h in (1.91008595e-143, 1e-3, 12.5):
+        span, height = fc.catenary_shape(
+            *fc.catenary_forces(0.0, h, h, 7.03e6, 0.0129), h, 7.03e6, 0.0129
+        )
+        assert span == 0.0 and height == pytest.approx(h, rel=1e-12, abs=0.0)

@@ -57,10 +57,12 @@ fn solve_vertical(height: f64, l0: f64, cable: Cable) -> EndForces {
     // height at V_A = 0 and at V_A = -w l0 (where V changes sign at an end)
     let h_top = l0 + stretch_0;
     let h_bottom = -l0 - stretch_0;
+    // Each piece within its own range of V_A (rounding at a joint could put
+    // it a hair beyond, on the other piece's side).
     let va = if height >= h_top {
-        (height - l0 - stretch_0) * ea / l0
+        ((height - l0 - stretch_0) * ea / l0).max(0.0)
     } else if height <= h_bottom {
-        (height + l0 - stretch_0) * ea / l0
+        ((height + l0 - stretch_0) * ea / l0).min(-w * l0)
     } else {
         0.5 * (height / (l0 / (2.0 * ea) + 1.0 / w) - w * l0)
     };
