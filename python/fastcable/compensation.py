@@ -177,13 +177,43 @@ def pose_errors(
 
     FK starts from the target poses (``sequence=False``, rows in parallel) or
     runs along them as a path from the first target (``sequence=True``).
-    Rows whose FK fails are NaN.
+    A row whose FK fails (lengths so far from the exact ones that the
+    equilibrium lies beyond Newton's reach, as at full scale) is followed from the exact catenary lengths of its target, where the
+    target is the equilibrium, to the given ones in :data:`CONTINUATION_STEPS`
+    steps, each FK starting from the last: the equilibrium continuous with
+    the target. Rows that fail still are NaN.
     """
     q = np.atleast_2d(np.asarray(poses, dtype=np.float64))
     guess = q[:1] if sequence else q
     fk = robot.fk(lengths, cable="catenary", guess=guess, sequence=sequence, on_error="mask")
-    out: Float = np.atleast_2d(fk.poses) - q
+    reached = np.array(np.atleast_2d(fk.poses))
+    bad = np.flatnonzero(np.atleast_1d(fk.status) != 0)
+    if bad.size:
+        reached[bad] = _continued(robot, q[bad], np.atleast_2d(lengths)[bad])
+    out: Float = reached - q
     return out
+
+
+#: Steps of the continuation in :func:`pose_errors`.
+CONTINUATION_STEPS = 16
+
+
+def _continued(robot: Manipulator, targets: Float, lengths: Float) -> Float:
+    """FK of ``lengths`` (k, m) followed from the exact lengths of ``targets`` (k, 6)."""
+    exact = robot.ik(targets, cable="catenary", on_error="mask")
+    pose = targets.copy()
+    alive = np.atleast_1d(exact.status) == 0
+    for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1)[1:]:
+        if not alive.any():
+            break
+        step = exact.lengths[alive] + t * (lengths[alive] - exact.lengths[alive])
+        fk = robot.fk(step, cable="catenary", guess=pose[alive], on_error="mask")
+        ok = np.atleast_1d(fk.status) == 0
+        rows = np.flatnonzero(alive)
+        pose[rows[ok]] = np.atleast_2d(fk.poses)[ok]
+        alive[rows[~ok]] = False
+    pose[~alive] = np.nan
+    return pose
 
 
 def orientation_error(reached: npt.ArrayLike, target: npt.ArrayLike) -> Float:

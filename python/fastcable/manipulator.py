@@ -338,6 +338,24 @@ class Manipulator:
         """Platform weight m g (N)."""
         return self.mass * self.gravity
 
+    @property
+    def has_limits(self) -> bool:
+        """Whether any cable has a tension limit beyond tautness (t_min > 0 or t_max < inf)."""
+        return bool(np.any(self.tension_min > 0.0) or np.any(np.isfinite(self.tension_max)))
+
+    def without_limits(self) -> Manipulator:
+        """The same robot with every cable's tension limits lifted (0 to infinity).
+
+        IK then only asks every cable to pull; the kinematics of a pose it
+        solves are those of the limited robot wherever that one solves it
+        too (for six cables; with more the distribution may differ).
+        """
+        cfg = self.config
+        for table in [cfg.get("cable", {}), *cfg.get("cables", [])]:
+            table.pop("tension_min_n", None)
+            table.pop("tension_max_n", None)
+        return Manipulator(cfg, source="a robot without tension limits")
+
     def __repr__(self) -> str:
         name = self._config.get("model", {}).get("name")
         named = f"{name!r}, " if name else ""

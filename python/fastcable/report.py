@@ -27,10 +27,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 
 from fastcable._core import __version__
 from fastcable._extras import require
 from fastcable.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
+from fastcable.manipulator import Manipulator, fast_model
 from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
 from fastcable.trajectories import PAPER_MEASURED_RMS_MM
 
@@ -213,6 +215,15 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
 # ---------------------------------------------------------------------------
 # report.md
 # ---------------------------------------------------------------------------
+def _cable_weight_ratio(robot: Manipulator) -> float:
+    """The cables' total weight (w times the chord) at the home pose over the platform's."""
+    q = robot.home
+    rot = Rotation.from_euler("ZYX", q[5:2:-1]).as_matrix()
+    points = robot.attachments @ rot.T + q[:3]
+    chords = np.linalg.norm(robot.towers - points, axis=1)
+    return float(np.sum(robot.w * chords) / robot.weight)
+
+
 def _f(x: float, digits: int = 3) -> str:
     if x is None or not math.isfinite(x):
         return "—"
@@ -292,24 +303,38 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
     )
     ga_s, ls_s = val["ga"].summary(), val["least_squares"].summary()
-    add(
-        f"\nThe line model leaves the platform {_f(line_s['rms_mm'], 1)} mm RMS from where it "
-        f"should be; the paper's printed coefficients, evaluated as printed, repair only "
-        f"{_f(100 * (1 - comp['paper']['rms_mm'] / line_s['rms_mm']), 0)} % of that. Refitted, "
-        f"the same seven-coefficient polynomial does up to {_f(PAPER_RMS_MM / ls_s['rms_mm'], 0)}x "
-        f"better than the paper's fit: {_f(ga_s['rms_mm'], 4)} mm RMS by the paper's own method "
-        f"(GA) and {_f(ls_s['rms_mm'], 4)} mm by least squares, which needs "
-        f"{_f(ga_fit.nfev / max(ls_fit.nfev, 1), 0)}x fewer FK evaluations "
-        f"({_f(ls_fit.seconds, 2)} s against {_f(ga_fit.seconds, 1)} s)"
-        + (
-            ". Both reach the same optimum: the paper's 0.788 mm was the limit of its search, "
-            "not of its polynomial."
-            if abs(ga_s["rms_mm"] - ls_s["rms_mm"]) < 0.05 * ls_s["rms_mm"]
-            else "."
+    if name is not None:
+        # another model: the paper's fit and coefficients are the 40 m model's
+        add(
+            f"\nThe line model leaves the platform {_f(line_s['rms_mm'], 1)} mm RMS from where it "
+            f"should be. Refitted on this model, the paper's seven-coefficient polynomial brings "
+            f"that to {_f(ga_s['rms_mm'], 4)} mm by the paper's own method (GA) and "
+            f"{_f(ls_s['rms_mm'], 4)} mm by least squares "
+            f"({_f(line_s['rms_mm'] / ls_s['rms_mm'], 0)}x less than the line model's), "
+            f"against the paper's 0.788 mm on its 40 m model; the paper's printed coefficients, "
+            f"fitted to that model, do not carry over ({_f(comp['paper']['rms_mm'], 1)} mm). "
+            "Both fits trade orientation for position (they fit position only, as eq. 29 does). "
+            "The exact catenary IK has no modeling error at all and costs microseconds per pose.\n"
         )
-        + " Both trade orientation for position (they fit position only, as eq. 29 does). "
-        "The exact catenary IK has no modeling error at all and costs microseconds per pose.\n"
-    )
+    else:
+        add(
+            f"\nThe line model leaves the platform {_f(line_s['rms_mm'], 1)} mm RMS from where it "
+            f"should be; the paper's printed coefficients, evaluated as printed, repair only "
+            f"{_f(100 * (1 - comp['paper']['rms_mm'] / line_s['rms_mm']), 0)} % of that. Refitted, "
+            f"the same seven-coefficient polynomial does up to {_f(PAPER_RMS_MM / ls_s['rms_mm'], 0)}x "
+            f"better than the paper's fit: {_f(ga_s['rms_mm'], 4)} mm RMS by the paper's own method "
+            f"(GA) and {_f(ls_s['rms_mm'], 4)} mm by least squares, which needs "
+            f"{_f(ga_fit.nfev / max(ls_fit.nfev, 1), 0)}x fewer FK evaluations "
+            f"({_f(ls_fit.seconds, 2)} s against {_f(ga_fit.seconds, 1)} s)"
+            + (
+                ". Both reach the same optimum: the paper's 0.788 mm was the limit of its search, "
+                "not of its polynomial."
+                if abs(ga_s["rms_mm"] - ls_s["rms_mm"]) < 0.05 * ls_s["rms_mm"]
+                else "."
+            )
+            + " Both trade orientation for position (they fit position only, as eq. 29 does). "
+            "The exact catenary IK has no modeling error at all and costs microseconds per pose.\n"
+        )
     trows = []
     for name, tr in result.trajectories.items():
         cells = [name, f"{PAPER_MEASURED_RMS_MM[name]}"]
@@ -335,6 +360,7 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add(f"![Trajectory error along the circle]({figs['trajectory_circle'].name})\n")
 
     add("## What was run\n")
+    model_name = result.robot.config.get("model", {}).get("name", "fast-40m")
     add(
         f"* Model: {result.robot!r}"
         + ("; towers B_i and platform points a_j of eqs. 18-19" if name is None else "")
@@ -349,6 +375,25 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         "reached and target orientations, in mrad.\n"
         f"* Trajectories sampled at {cfg.rate_hz:g} Hz, FK run along each path (each pose "
         "starts from the previous one).\n"
+        f"* The cables' weight against the platform's, at the home pose: "
+        f"{_cable_weight_ratio(result.robot):.3g} (the FAST 40 m model: "
+        f"{_cable_weight_ratio(fast_model()):.3g}). The line model leaves out this weight and "
+        "the sag it causes, so its error grows with this ratio and with the cables' length.\n"
+        + (
+            "* Tension limits: the model's are left out of this study of the kinematics (each "
+            "cable only pulls); where the limits let the platform go is the wrench-feasible "
+            f"workspace (`fastcable workspace --model {model_name}`).\n"
+            if result.limits_lifted
+            else ""
+        )
+        + (
+            f"* FK of the exact lengths from the model's default start failed at "
+            f"{result.fk_default_failures} of {cfg.n_validation} held-out poses (the start is "
+            "the home pose, too far from them); the exact IK's error there is from FK started "
+            "at the target.\n"
+            if result.fk_default_failures
+            else ""
+        )
     )
 
     add("## 1. The line model's error over the workspace\n")

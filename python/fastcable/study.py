@@ -191,6 +191,11 @@ class StudyResult:
         Wall time of each step (s).
     seconds : float
         Wall time of the whole study (s).
+    limits_lifted : bool
+        The model has tension limits, which the study (of the kinematics) left out.
+    fk_default_failures : int
+        Held-out poses where FK of the exact lengths from the model's default
+        start failed (the error of the exact IK is then from the target).
     """
 
     config: StudyConfig
@@ -212,6 +217,8 @@ class StudyResult:
     map_line: ErrorSet
     timings: dict[str, float] = field(default_factory=dict)
     seconds: float = 0.0
+    limits_lifted: bool = False
+    fk_default_failures: int = 0
 
 
 # ---------------------------------------------------------------------------
@@ -286,6 +293,13 @@ def _strategy_lengths(
         out: Float = robot.ik(poses, cable="catenary").lengths
         return out
     return commanded_lengths(robot, poses, None if strategy == "line" else polys[strategy])
+
+
+def _needed_rms_mm(robot: Manipulator, poses: Float) -> float:
+    """RMS (mm) of the exact correction IK_catenary - IK_line over ``poses``: the
+    scale of the GA's box (three times it, at least the configured one)."""
+    d = robot.ik(poses, cable="catenary").lengths - robot.ik(poses, cable="line").lengths
+    return float(np.sqrt(np.mean(d**2))) * 1e3
 
 
 def _paper_diagnostics(
@@ -375,6 +389,11 @@ def run_study(
     """
     t_start = time.perf_counter()
     robot = fast_model() if robot is None else robot
+    # The modeling error is that of the kinematics: tension limits (a
+    # workspace question, see fastcable.reach) are not part of it.
+    limits_lifted = robot.has_limits
+    if limits_lifted:
+        robot = robot.without_limits()
     workspace = DEFAULT_WORKSPACE if workspace is None else workspace
     cfg = config if config is not None else (StudyConfig.quick() if quick else StudyConfig())
     timings: dict[str, float] = {}
@@ -420,7 +439,7 @@ def run_study(
                 seed=seed,
                 popsize=cfg.ga_popsize,
                 max_iterations=cfg.ga_maxiter,
-                bound_mm=cfg.ga_bound_mm,
+                bound_mm=max(cfg.ga_bound_mm, 2.0 * _needed_rms_mm(robot, fit_poses)),
                 eps0_mm=cfg.eps0_mm,
                 rtol=cfg.ga_tol,
                 progress=lambda k, f: adv(1, f"best {f:.4f} mm"),
@@ -440,11 +459,17 @@ def run_study(
             validation[name] = ErrorSet.of(
                 pose_errors(robot, val_poses, ik_line.lengths + dl), val_poses
             )
-        # FK from the model's default start (not the target, where it would start at rest)
-        fk_cat = robot.fk(
-            robot.ik(val_poses, cable="catenary").lengths, cable="catenary", on_error="mask"
-        )
-        validation["catenary"] = ErrorSet.of(np.atleast_2d(fk_cat.poses) - val_poses, val_poses)
+        # FK from the model's default start (not the target, where it would
+        # start at rest); where that fails (far from the home pose, as at
+        # full scale), from the target, and counted
+        exact = robot.ik(val_poses, cable="catenary").lengths
+        fk_cat = robot.fk(exact, cable="catenary", on_error="mask")
+        reached = np.array(np.atleast_2d(fk_cat.poses))
+        default_failures = np.flatnonzero(np.atleast_1d(fk_cat.status) != 0)
+        if default_failures.size:
+            bad = default_failures
+            reached[bad] = val_poses[bad] + pose_errors(robot, val_poses[bad], exact[bad])
+        validation["catenary"] = ErrorSet.of(reached - val_poses, val_poses)
         diag = _paper_diagnostics(robot, val_poses, needed, line_val)
         timings["held-out evaluation"] = time.perf_counter() - t
 
@@ -486,4 +511,6 @@ def run_study(
         map_line=map_line,
         timings=timings,
         seconds=time.perf_counter() - t_start,
+        limits_lifted=limits_lifted,
+        fk_default_failures=int(default_failures.size),
     )

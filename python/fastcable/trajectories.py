@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fastcable.workspace import CROWN_RADIUS, Workspace, lean_orientation
+from fastcable.workspace import CROWN_RADIUS, DEFAULT_WORKSPACE, Workspace, lean_orientation
 
 __all__ = [
     "PAPER_MEASURED_RMS_MM",
@@ -170,7 +170,8 @@ def paper_trajectories(*, rate_hz: float = 10.0) -> dict[str, Trajectory]:
 
 
 def workspace_trajectories(workspace: Workspace, *, rate_hz: float = 10.0) -> dict[str, Trajectory]:
-    """The paper's three trajectories laid on any workspace, at the paper's speeds.
+    """The paper's three trajectories laid on any workspace, at the paper's speeds
+    scaled with the workspace's radius (``radius / 2 m``, one for the paper's).
 
     * line: up the axis from the crown's lowest point by the workspace's thickness;
     * arc: along the crown's meridian in the plane y = center's y, out to the
@@ -178,17 +179,25 @@ def workspace_trajectories(workspace: Workspace, *, rate_hz: float = 10.0) -> di
       crown gives a straight horizontal segment);
     * circle: one turn of the workspace's radius at the crown's height there.
 
-    For the default workspace these are :func:`paper_trajectories`' paths.
+    For the default workspace these are :func:`paper_trajectories`' paths, so
+    a workspace of any size gets as many samples as the paper's.
     """
+    k = workspace.radius / DEFAULT_WORKSPACE.radius
     cx, cy = workspace.center
     z0 = workspace.bottom
     line = line_trajectory(
-        start=(cx, cy, z0), end=(cx, cy, z0 + workspace.thickness), rate_hz=rate_hz
+        start=(cx, cy, z0),
+        end=(cx, cy, z0 + workspace.thickness),
+        speed=2.3e-3 * k,
+        rate_hz=rate_hz,
     )
     rim = float(workspace.crown(workspace.radius))
     if math.isinf(workspace.crown_radius):
         flat = line_trajectory(
-            start=(cx, cy, z0), end=(cx + workspace.radius, cy, z0), speed=2.5e-3, rate_hz=rate_hz
+            start=(cx, cy, z0),
+            end=(cx + workspace.radius, cy, z0),
+            speed=2.5e-3 * k,
+            rate_hz=rate_hz,
         )
         poses = flat.poses.copy()
         poses[:, 4] = -workspace.tilt * (poses[:, 0] - cx) / workspace.radius
@@ -199,11 +208,16 @@ def workspace_trajectories(workspace: Workspace, *, rate_hz: float = 10.0) -> di
             crown_radius=workspace.crown_radius,
             end_x=workspace.radius,
             tilt=workspace.tilt,
+            speed=2.5e-3 * k,
             rate_hz=rate_hz,
         )
         arc.poses[:, 0] += cx
         arc.poses[:, 1] += cy
     circle = circle_trajectory(
-        center=(cx, cy, rim), radius=workspace.radius, tilt=workspace.tilt, rate_hz=rate_hz
+        center=(cx, cy, rim),
+        radius=workspace.radius,
+        tilt=workspace.tilt,
+        speed=6.3e-3 * k,
+        rate_hz=rate_hz,
     )
     return {"line": line, "arc": arc, "circle": circle}
