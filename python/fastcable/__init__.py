@@ -31,6 +31,7 @@ from fastcable.cable import (
     line_tension,
     line_unstrained_length,
 )
+from fastcable.calibration import Calibration, calibrate
 from fastcable.compensation import (
     PAPER,
     Fit,
@@ -64,6 +65,7 @@ __all__ = [
     "DEFAULT_WORKSPACE",
     "PAPER",
     "STATUS",
+    "Calibration",
     "CatenaryShape",
     "CatenarySolution",
     "ConvergenceError",
@@ -83,6 +85,7 @@ __all__ = [
     "WrenchFeasibility",
     "__version__",
     "arc_trajectory",
+    "calibrate",
     "catenary_end_tensions",
     "catenary_forces",
     "catenary_profile",

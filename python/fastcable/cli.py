@@ -6,6 +6,7 @@
     fastcable ik -i POSES.csv ...
     fastcable fk L1 ... Lm [--guess X Y Z A B G] ...
     fastcable fk -i LENGTHS.csv ...
+    fastcable calibrate --lengths LENGTHS.csv --poses POSES.csv [--params ...] [-o MODEL.toml]
     fastcable workspace [--model NAME | --config FILE] [--cable both|catenary|line] [-o DIR]
                         [--wrench FX FY FZ MX MY MZ ...]
 
@@ -222,6 +223,42 @@ def build_parser() -> argparse.ArgumentParser:
     wsp.add_argument("--quiet", action="store_true", help="no progress or summary")
     _model_options(wsp)
 
+    cal = sub.add_parser(
+        "calibrate",
+        help="identify the model's parameters from commanded lengths and measured poses",
+        description=textwrap.fill(
+            "Fit the model to measurements: the exact catenary FK of each row of commanded "
+            "unstrained lengths (LENGTHS.csv, one column per cable, m) should put the platform "
+            "where it was measured (POSES.csv: x y z, or x y z alpha beta gamma; m, rad). "
+            "Levenberg-Marquardt on the parameters named by --params; prints each estimate "
+            "with its standard deviation and the combinations the data cannot separate, and "
+            "writes the identified model as a model file (TOML), its length offsets in its "
+            "[calibration] table.",
+            width=80,
+        ),
+        formatter_class=_Formatter,
+    )
+    cal.add_argument(
+        "--lengths", required=True, metavar="LENGTHS.csv", help="commanded lengths (m)"
+    )
+    cal.add_argument("--poses", required=True, metavar="POSES.csv", help="measured poses (m, rad)")
+    cal.add_argument(
+        "--params",
+        nargs="+",
+        default=["w", "ea", "length_offsets"],
+        choices=("mass", "w", "ea", "anchors", "attachments", "length_offsets"),
+        help="parameters to fit (default: w ea length_offsets)",
+    )
+    cal.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        default="calibrated.toml",
+        help="model file to write (default: %(default)s)",
+    )
+    cal.add_argument("--quiet", action="store_true", help="no summary")
+    _model_options(cal)
+
     for name, what, count_name in (
         ("ik", "pose", "X Y Z ALPHA BETA GAMMA"),
         ("fk", "lengths", "L1 ... Lm"),
@@ -287,7 +324,13 @@ def _read_rows(args: argparse.Namespace, what: str, width: int) -> Float:
         if len(args.values) != width:
             raise _UsageError(f"{what} needs exactly {width} numbers, got {len(args.values)}")
         return np.array([args.values], dtype=np.float64)
-    text = sys.stdin.read() if args.input == "-" else Path(args.input).read_text(encoding="utf-8")
+    return _read_table(args.input, (width,))
+
+
+def _read_table(path: str, widths: tuple[int, ...]) -> Float:
+    """Rows of numbers from a CSV file (``-``: stdin), all of one of ``widths``;
+    a header line and ``#`` comments are skipped."""
+    text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8")
     rows: list[list[float]] = []
     for k, rec in enumerate(csv.reader(io.StringIO(text))):
         cells = [c.strip() for c in rec if c.strip() != ""]
@@ -298,17 +341,53 @@ def _read_rows(args: argparse.Namespace, what: str, width: int) -> Float:
         except ValueError:
             if not rows and k == 0:
                 continue  # a header line
-            raise ValueError(
-                f"{args.input}: line {k + 1}: not numbers: {','.join(cells)}"
-            ) from None
-        if len(vals) != width:
-            raise ValueError(
-                f"{args.input}: line {k + 1}: expected {width} numbers, got {len(vals)}"
-            )
+            raise ValueError(f"{path}: line {k + 1}: not numbers: {','.join(cells)}") from None
+        wanted = (len(rows[0]),) if rows else widths
+        if len(vals) not in wanted:
+            expected = " or ".join(str(w) for w in wanted)
+            raise ValueError(f"{path}: line {k + 1}: expected {expected} numbers, got {len(vals)}")
         rows.append(vals)
     if not rows:
-        raise ValueError(f"{args.input}: no rows")
+        raise ValueError(f"{path}: no rows")
     return np.array(rows, dtype=np.float64)
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    import tomli_w
+
+    from fastcable.calibration import PARAMETERS, calibrate, general_config
+
+    robot = _robot(args)
+    lengths = _read_table(args.lengths, (robot.n_cables,))
+    poses = _read_table(args.poses, (3, 6))
+    if len(poses) != len(lengths):
+        raise ValueError(f"{args.poses}: {len(poses)} rows for {len(lengths)} rows of lengths")
+    cal = calibrate(robot, lengths, poses, args.params)
+    cfg = general_config(cal.robot)
+    cfg["calibration"] = {
+        "parameters": list(args.params),
+        "length_offsets_m": [float(v) for v in np.ravel(cal.estimates.get("length_offsets", []))],
+        "residual_mm": cal.residual_mm,
+        "measurements": len(poses),
+    }
+    Path(args.output).write_text(tomli_w.dumps(cfg), encoding="utf-8")
+    if not args.quiet:
+        for name in args.params:
+            est, sd = np.asarray(cal.estimates[name]), np.asarray(cal.std[name])
+            unit = PARAMETERS[name]
+            if est.ndim == 0:
+                print(f"  {name}: {float(est):.6g} +- {float(sd):.2g} {unit}")
+            else:
+                print(
+                    f"  {name}: [{' '.join(f'{v:.6g}' for v in est.ravel())}] "
+                    f"+- [{' '.join(f'{v:.2g}' for v in sd.ravel())}] {unit}"
+                )
+        print(f"  residual: {cal.residual_mm:.4g} mm RMS over {len(poses)} measurements")
+        for combo in cal.unidentifiable:
+            terms = " ".join(f"{v:+.2f} {k}" for k, v in combo.items())
+            print(f"  not separable by these data: {terms}")
+        print(f"  model: {args.output}")
+    return 0
 
 
 def _angles_in(q: Float, deg: bool) -> Float:
@@ -521,6 +600,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_reproduce(args, args_list)
         if args.command == "workspace":
             return _cmd_workspace(args)
+        if args.command == "calibrate":
+            return _cmd_calibrate(args)
         robot = _robot(args)
         run = _cmd_ik if args.command == "ik" else _cmd_fk
         if args.output:

@@ -1,0 +1,406 @@
+"""Calibration: the model's parameters identified from measured poses.
+
+The parameters of a real installation are not known exactly (cable weight,
+EA, platform mass, anchor and attachment points, an offset per winch).
+Users command unstrained lengths, measure where the platform hangs (a total
+station or laser tracker: positions, or full poses), and fit the model so
+that its exact catenary FK of the commanded lengths reproduces the
+measurements:
+
+    minimise  sum_k | W (FK(lengths_k + offsets; p) - measured_k) |^2   over p
+
+by Levenberg-Marquardt (``scipy.optimize.least_squares``), the Jacobian by
+central differences, each column one batched FK call of every measurement.
+The result carries the covariance of the estimates (from the Jacobian and
+the residuals' own scatter) and their identifiability: the condition number
+of the scaled Jacobian and the combinations of parameters the data cannot
+separate (its near-null right singular vectors).
+
+Parameter names: ``"mass"`` (kg), ``"w"`` (N/m) and ``"ea"`` (N) for every
+cable at once, ``"anchors"`` (3 per cable, m), ``"attachments"`` (3 per
+cable, m), ``"length_offsets"`` (1 per cable, m: the true unstrained length
+is the commanded one plus the offset).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import least_squares  # type: ignore[import-untyped]
+
+from fastcable._arrays import CableName, as_float_array, invalid
+from fastcable.manipulator import Manipulator
+
+__all__ = ["PARAMETERS", "Calibration", "calibrate", "general_config"]
+
+Float = npt.NDArray[np.float64]
+
+#: The logarithm of the largest factor by which mass, w or EA may move from
+#: the nominal model's (e^SPAN = 10).
+SPAN = float(np.log(10.0))
+
+#: The parameter names :func:`calibrate` knows, with their units.
+PARAMETERS = {
+    "mass": "kg",
+    "w": "N/m",
+    "ea": "N",
+    "anchors": "m",
+    "attachments": "m",
+    "length_offsets": "m",
+}
+
+
+def general_config(
+    robot: Manipulator,
+    *,
+    mass: float | None = None,
+    w: Float | None = None,
+    ea: Float | None = None,
+    anchors: Float | None = None,
+    attachments: Float | None = None,
+) -> dict[str, Any]:
+    """``robot``'s configuration in the general schema (one table per cable),
+    with any of its parameters replaced."""
+    m = robot.n_cables
+    w_ = robot.w if w is None else np.broadcast_to(w, (m,))
+    ea_ = robot.ea if ea is None else np.broadcast_to(ea, (m,))
+    b = robot.towers if anchors is None else anchors
+    a = robot.attachments if attachments is None else attachments
+    cables: list[dict[str, Any]] = []
+    for i in range(m):
+        c: dict[str, Any] = {
+            "anchor_m": [float(v) for v in b[i]],
+            "attachment_m": [float(v) for v in a[i]],
+            "ea_n": float(ea_[i]),
+            "weight_n_per_m": float(w_[i]),
+        }
+        if robot.tension_min[i] > 0.0:
+            c["tension_min_n"] = float(robot.tension_min[i])
+        if np.isfinite(robot.tension_max[i]):
+            c["tension_max_n"] = float(robot.tension_max[i])
+        if robot.pulley_radius[i] > 0.0:
+            c["pulley"] = {"radius_m": float(robot.pulley_radius[i])}
+        cables.append(c)
+    cfg: dict[str, Any] = {
+        "platform": {"mass_kg": float(robot.mass if mass is None else mass)},
+        "environment": {"gravity_m_per_s2": float(robot.gravity)},
+        "solver": {"home_pose": [float(v) for v in robot.home]},
+        "cables": cables,
+    }
+    if np.isfinite(robot.ground):
+        cfg["environment"]["ground_z_m"] = float(robot.ground)
+    for key in ("model", "workspace"):
+        if key in robot.config:
+            cfg[key] = robot.config[key]
+    return cfg
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """What :func:`calibrate` identified.
+
+    Attributes
+    ----------
+    robot : Manipulator
+        The identified model (the length offsets are not part of it: add
+        ``estimates["length_offsets"]`` to commanded lengths).
+    estimates, std : dict of str to float or ndarray
+        Each parameter's estimate and standard deviation (SI units; arrays
+        (m,) or (m, 3) for per-cable parameters).
+    labels : list of str
+        The scalar unknowns in order, e.g. ``"anchors[2].z"``.
+    covariance : ndarray, (k, k)
+        Of the scalar unknowns (SI units), ``s^2 (J^T J)^+`` with ``s^2`` the
+        weighted residuals' variance; the pseudo-inverse where the data
+        cannot separate some combinations.
+    residual_mm : float
+        RMS of the position residuals at the estimate (mm).
+    residual_mrad : float or None
+        RMS of the orientation residuals (mrad), for measured full poses.
+    condition : float
+        condition : float
+        Condition number of the Jacobian in the search's units (1% of a
+        mass, w or EA; 1 cm of a point or length); inf where rank-deficient.
+    unidentifiable : list of dict of str to float
+        The combinations the data cannot separate: each a unit vector over
+        ``labels`` (only the weights above 0.05 kept), a direction along
+        which the fit does not change.
+    identifiable : dict of str to ndarray of bool
+        Per parameter, which of its scalars lie outside every such
+        combination (their estimates and covariances mean something).
+    iterations : int
+        Function evaluations of the Levenberg-Marquardt search.
+    """
+
+    robot: Manipulator
+    estimates: dict[str, Any]
+    std: dict[str, Any]
+    labels: list[str]
+    covariance: Float
+    residual_mm: float
+    residual_mrad: float | None
+    condition: float
+    unidentifiable: list[dict[str, float]]
+    identifiable: dict[str, npt.NDArray[np.bool_]]
+    iterations: int
+
+
+def _layout(robot: Manipulator, params: Sequence[str]) -> list[tuple[str, int, tuple[int, ...]]]:
+    m = robot.n_cables
+    shapes = {
+        "mass": (),
+        "w": (),
+        "ea": (),
+        "anchors": (m, 3),
+        "attachments": (m, 3),
+        "length_offsets": (m,),
+    }
+    out = []
+    for p in params:
+        if p not in shapes:
+            raise invalid("params", p, f"must be among {sorted(shapes)}")
+        shape = shapes[p]
+        out.append((p, int(np.prod(shape)) if shape else 1, shape))
+    return out
+
+
+def _labels(layout: list[tuple[str, int, tuple[int, ...]]]) -> list[str]:
+    labels: list[str] = []
+    for name, _, shape in layout:
+        if not shape:
+            labels.append(name)
+        elif len(shape) == 1:
+            labels += [f"{name}[{i}]" for i in range(shape[0])]
+        else:
+            labels += [f"{name}[{i}].{c}" for i in range(shape[0]) for c in "xyz"]
+    return labels
+
+
+def calibrate(
+    robot: Manipulator,
+    lengths: npt.ArrayLike,
+    measured_poses: npt.ArrayLike,
+    params: Sequence[str] = ("mass", "w", "ea"),
+    *,
+    cable: CableName = "catenary",
+    weights: npt.ArrayLike | None = None,
+    orientation_scale_m: float | None = None,
+    max_iterations: int = 50,
+) -> Calibration:
+    """Identify ``params`` of ``robot`` from commanded lengths and measured poses.
+
+    Parameters
+    ----------
+    robot : Manipulator
+        The nominal model: the search's start and every parameter not fitted.
+    lengths : array_like, (n, m)
+        Commanded unstrained lengths (m).
+    measured_poses : array_like, (n, 6) or (n, 3)
+        Where the platform was measured: full poses (m, rad) or positions (m).
+    params : sequence of str
+        Names among :data:`PARAMETERS`.
+    cable : {"catenary", "line"}
+        The cable model of the FK (the catenary: the real cables sag).
+    weights : array_like, (n,), optional
+        A weight per measurement (e.g. 1 / its standard deviation in m).
+    orientation_scale_m : float, optional
+        Metres per radian of orientation residual (full poses): default the
+        platform's largest attachment radius, the displacement a rotation
+        gives its cable points.
+    max_iterations : int
+        Bound on Levenberg-Marquardt steps (scipy's ``max_nfev`` is 20 x it).
+
+    Returns
+    -------
+    Calibration
+
+    Raises
+    ------
+    ValueError
+        For unknown parameters, shapes that do not match, or non-finite data.
+    """
+    l0 = as_float_array(lengths, "lengths")
+    meas = as_float_array(measured_poses, "measured_poses")
+    m = robot.n_cables
+    if l0.ndim != 2 or l0.shape[1] != m:
+        raise invalid("lengths", l0.shape, f"must have shape (n, {m})")
+    if meas.ndim != 2 or meas.shape[0] != l0.shape[0] or meas.shape[1] not in (3, 6):
+        raise invalid("measured_poses", meas.shape, f"must have shape ({l0.shape[0]}, 3 or 6)")
+    if not (np.all(np.isfinite(l0)) and np.all(np.isfinite(meas))):
+        raise invalid("lengths", "non-finite", "lengths and measured poses must be finite")
+    n = l0.shape[0]
+    wts = (
+        np.ones(n) if weights is None else np.broadcast_to(as_float_array(weights, "weights"), (n,))
+    )
+    if not np.all(np.isfinite(wts) & (wts > 0)):
+        raise invalid("weights", "non-positive", "must be finite and > 0")
+    full = meas.shape[1] == 6
+    scale = (
+        float(np.max(np.linalg.norm(robot.attachments, axis=1)))
+        if orientation_scale_m is None
+        else float(orientation_scale_m)
+    )
+    layout = _layout(robot, params)
+    labels = _labels(layout)
+    k = len(labels)
+    # Each unknown in units of its typical size (the search's and the
+    # differences' scale): 1% of a mass, w or EA (through the logarithm of
+    # the ratio to the nominal one, saturating at a factor e^SPAN: they stay
+    # positive, and one the data hardly see, such as EA where the stretch is
+    # the noise, stops short of an inextensible cable), 1 cm of a point or a
+    # length.
+    positive = ("mass", "w", "ea")
+    nominal: dict[str, Any] = {"mass": robot.mass, "w": robot.w, "ea": robot.ea}
+    unit = 0.01
+    guess = np.array(meas if full else np.hstack([meas, np.zeros((n, 3))]))
+    if not full:
+        fk0 = robot.fk(l0, cable, on_error="mask")
+        guess[:, 3:] = np.where(np.isfinite(fk0.poses[:, 3:]), fk0.poses[:, 3:], 0.0)
+
+    def unpack(u: Float) -> dict[str, Any]:
+        """The parameters' values (positive ones) or changes (the others) at u."""
+        out: dict[str, Any] = {}
+        at = 0
+        for name, size, shape in layout:
+            v = u[at : at + size] * unit
+            at += size
+            if name in positive:
+                out[name] = nominal[name] * float(np.exp(SPAN * np.tanh(v[0] / SPAN)))
+            else:
+                out[name] = v.reshape(shape)
+        return out
+
+    def build(u: Float) -> tuple[Manipulator, Float]:
+        d = unpack(u)
+        model = Manipulator.from_dict(
+            general_config(
+                robot,
+                mass=d.get("mass"),
+                w=d.get("w"),
+                ea=d.get("ea"),
+                anchors=robot.towers + d["anchors"] if "anchors" in d else None,
+                attachments=robot.attachments + d["attachments"] if "attachments" in d else None,
+            )
+        )
+        return model, l0 + d.get("length_offsets", 0.0)
+
+    def residuals(u: Float) -> Float:
+        model, lens = build(u)
+        fk = model.fk(lens, cable, guess=guess, on_error="mask")
+        q = np.atleast_2d(fk.poses)
+        r = [(q[:, :3] - meas[:, :3]) * wts[:, None]]
+        if full:
+            r.append(_orientation_residual(q, meas) * scale * wts[:, None])
+        out = np.concatenate(r, axis=1).ravel()
+        # A failed FK row: a large, finite residual (the search backs off).
+        return np.where(np.isfinite(out), out, 1e3)
+
+    def jacobian(u: Float) -> Float:
+        cols = []
+        for j in range(k):
+            e = np.zeros(k)
+            e[j] = 1e-2
+            cols.append((residuals(u + e) - residuals(u - e)) / 2e-2)
+        return np.column_stack(cols)
+
+    # The search runs in the combinations the data see at the start (the
+    # right singular vectors of the Jacobian above the differences' noise):
+    # along the others (an exact symmetry such as mass, w and EA scaled
+    # together, seen from positions) the estimate stays nominal.
+    _, sv0, vt0 = np.linalg.svd(jacobian(np.zeros(k)), full_matrices=False)
+    seen = sv0 > 1e-6 * (sv0[0] if sv0.size else 1.0)
+    basis = vt0[seen].T
+    weak = vt0[~seen]
+    fit = least_squares(
+        lambda z: residuals(basis @ z),
+        np.zeros(basis.shape[1]),
+        jac=lambda z: jacobian(basis @ z) @ basis,
+        method="lm",
+        max_nfev=20 * max_iterations,
+        xtol=1e-12,
+        ftol=1e-12,
+    )
+    u_hat = basis @ fit.x
+    model, _ = build(u_hat)
+    jac = jacobian(u_hat)
+    r = residuals(u_hat)
+    dof = max(r.size - basis.shape[1], 1)
+    s2 = float(r @ r) / dof
+    # The covariance in the searched combinations, from the Jacobian at the
+    # estimate; the others are what the data cannot separate.
+    jb = jac @ basis
+    _, sv, vtb = np.linalg.svd(jb, full_matrices=False)
+    # (J^T J)^-1 through the SVD, stable however ill-conditioned: a
+    # direction the data hardly see gets the large variance it has
+    a = basis @ vtb.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cov_u = (a / sv**2) @ a.T * s2
+    condition = (
+        float(sv[0] / sv[-1]) if weak.shape[0] == 0 and sv.size and sv[-1] > 0 else float("inf")
+    )
+    unident = [{labels[i]: float(v[i]) for i in np.flatnonzero(np.abs(v) > 0.05)} for v in weak]
+    blind = np.zeros(k, dtype=bool)
+    for v in weak:
+        blind |= np.abs(v) > 0.05
+    d = unpack(u_hat)
+    # d value / d u: value x unit x (the saturation's slope) for the positive
+    # ones, unit for the others
+    slopes = []
+    at = 0
+    for name, size, _ in layout:
+        if name in positive:
+            x = u_hat[at] * unit / SPAN
+            slopes.append(np.full(size, unit * float(np.mean(d[name])) * (1.0 - np.tanh(x) ** 2)))
+        else:
+            slopes.append(np.full(size, unit))
+        at += size
+    jac_scale = np.concatenate(slopes)
+    cov = cov_u * np.outer(jac_scale, jac_scale)
+    estimates: dict[str, Any] = {}
+    std: dict[str, Any] = {}
+    identifiable: dict[str, npt.NDArray[np.bool_]] = {}
+    base = {"anchors": robot.towers, "attachments": robot.attachments, "length_offsets": 0.0}
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    at = 0
+    for name, size, shape in layout:
+        if name in positive:
+            estimates[name] = float(np.mean(d[name]))
+        else:
+            estimates[name] = base[name] + d[name]
+        s_ = sd[at : at + size]
+        std[name] = float(s_[0]) if not shape else s_.reshape(shape)
+        identifiable[name] = (
+            ~blind[at : at + size].reshape(shape) if shape else np.array(not blind[at])
+        )
+        at += size
+    pos = r.reshape(n, -1)[:, :3] / wts[:, None]
+    ori = r.reshape(n, -1)[:, 3:] / (scale * wts[:, None]) if full else None
+    return Calibration(
+        robot=model,
+        estimates=estimates,
+        std=std,
+        labels=labels,
+        covariance=cov,
+        residual_mm=float(np.sqrt(np.mean(np.sum(pos**2, axis=1)))) * 1e3,
+        residual_mrad=None
+        if ori is None
+        else float(np.sqrt(np.mean(np.sum(ori**2, axis=1)))) * 1e3,
+        condition=condition,
+        unidentifiable=unident,
+        identifiable=identifiable,
+        iterations=int(fit.nfev),
+    )
+
+
+def _orientation_residual(reached: Float, target: Float) -> Float:
+    """The rotation vector (n, 3) (rad) taking the target orientation to the reached one."""
+    from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
+
+    ra = Rotation.from_euler("ZYX", reached[:, 5:2:-1])
+    rb = Rotation.from_euler("ZYX", target[:, 5:2:-1])
+    out: Float = (rb.inv() * ra).as_rotvec()
+    return out
