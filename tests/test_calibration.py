@@ -140,3 +140,26 @@ def test_cli_writes_a_model_file_that_loads(tmp_path, capsys) -> None:
     # rows that do not match
     np.savetxt(ppath, measured[:10, :3], delimiter=",")
     assert cli.main(argv) == 1
+
+
+def test_side_by_side_with_the_papers_polynomial_fitted_to_the_same_data() -> None:
+    """The same measurements, two ways to command a target: the calibrated exact
+    model (its catenary IK, less the identified offsets) against the paper's
+    polynomial fitted to them on the nominal line model; the truth's FK judges."""
+    from fastcable.calibration import polynomial_from_measurements
+
+    nom, truth, offsets, lengths, measured, rng = synthetic(2, anchor_sd=0.0)
+    cal = calibrate(nom, lengths, measured[:, :3], ["w", "ea", "length_offsets"])
+    poly = polynomial_from_measurements(nom, lengths, measured[:, :3])
+    q = fc.DEFAULT_WORKSPACE.sample(60, rng)
+    exact = cal.robot.ik(q, "catenary").lengths - cal.estimates["length_offsets"]
+    line = nom.ik(q, "line")
+    compensated = line.lengths + poly(line.span, line.height, line.H)
+    err = {}
+    for name, cmd in (("calibrated", exact), ("polynomial", compensated), ("line", line.lengths)):
+        reached = truth.fk(cmd + offsets, "catenary", guess=q).poses
+        err[name] = np.sqrt(np.mean(np.sum((reached - q)[:, :3] ** 2, axis=1)))
+    # the fitted polynomial removes most of the line model's error, the calibration
+    # leaves only what the noise allows
+    assert err["polynomial"] < 0.5 * err["line"]
+    assert err["calibrated"] < NOISE_M < err["polynomial"]

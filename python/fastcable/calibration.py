@@ -33,9 +33,16 @@ import numpy.typing as npt
 from scipy.optimize import least_squares  # type: ignore[import-untyped]
 
 from fastcable._arrays import CableName, as_float_array, invalid
+from fastcable.compensation import COEFFICIENT_NAMES, Polynomial
 from fastcable.manipulator import Manipulator
 
-__all__ = ["PARAMETERS", "Calibration", "calibrate", "general_config"]
+__all__ = [
+    "PARAMETERS",
+    "Calibration",
+    "calibrate",
+    "general_config",
+    "polynomial_from_measurements",
+]
 
 Float = npt.NDArray[np.float64]
 
@@ -404,3 +411,47 @@ def _orientation_residual(reached: Float, target: Float) -> Float:
     rb = Rotation.from_euler("ZYX", target[:, 5:2:-1])
     out: Float = (rb.inv() * ra).as_rotvec()
     return out
+
+
+def polynomial_from_measurements(
+    robot: Manipulator, lengths: npt.ArrayLike, measured_poses: npt.ArrayLike
+) -> Polynomial:
+    """The paper's alternative to calibration: its compensation polynomial (eq. 34)
+    fitted to the same measurements, by linear least squares.
+
+    A measured pose p_k was reached with lengths l_k, so a compensation that
+    commands ``IK_line(p_k) + dl0(p_k)`` for target p_k should command l_k:
+    the seven coefficients minimise ``sum |IK_line(p_k) + dl0(p_k) - l_k|^2``
+    over every cable of every measurement, with L, h and H of the nominal
+    line model at p_k (positions only: at the nominal FK orientation).
+
+    Parameters
+    ----------
+    robot : Manipulator
+        The nominal model (its line IK is the polynomial's base).
+    lengths : array_like, (n, m)
+        The commanded lengths (m).
+    measured_poses : array_like, (n, 6) or (n, 3)
+        Where the platform was measured (m, rad).
+
+    Returns
+    -------
+    Polynomial
+    """
+    l0 = as_float_array(lengths, "lengths")
+    meas = as_float_array(measured_poses, "measured_poses")
+    if meas.ndim != 2 or meas.shape[1] not in (3, 6) or l0.shape != (meas.shape[0], robot.n_cables):
+        raise invalid(
+            "measured_poses",
+            meas.shape,
+            f"must be (n, 3 or 6) beside lengths (n, {robot.n_cables})",
+        )
+    poses = meas
+    if meas.shape[1] == 3:
+        fk = robot.fk(l0, "catenary", on_error="mask")
+        poses = np.hstack([meas, np.nan_to_num(np.atleast_2d(fk.poses)[:, 3:])])
+    ik = robot.ik(poses, "line")
+    design = Polynomial.features(ik.span, ik.height, ik.H).reshape(-1, 7)
+    target = (l0 - ik.lengths).ravel()
+    coef, *_ = np.linalg.lstsq(design, target, rcond=None)
+    return Polynomial(**dict(zip(COEFFICIENT_NAMES, (float(c) for c in coef), strict=True)))
