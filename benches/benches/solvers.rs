@@ -99,6 +99,30 @@ fn kinematics(c: &mut Criterion) {
             )
         })
     });
+    // A control loop's FK: each call's lengths are those of a pose 1 cm and
+    // 10 mrad from the last answer, which is the guess, with the scratch
+    // state (and its cables' warm starts) kept from that call.
+    let next: Pose = [1.21, -0.7, 8.9, 0.03, -0.03, 0.01];
+    let ln = ik::ik(&m, CableModel::Catenary, &next, &opts).unwrap().lengths;
+    let ends = [(q, lc.clone()), (next, ln)];
+    let mut turn = 0;
+    data.reset();
+    fk::fk_into(&m, CableModel::Catenary, &lc, Some(&q), &mut data, &opts, &mut fk_out).unwrap();
+    c.bench_function("fk_catenary_pose_tracking", |b| {
+        b.iter(|| {
+            turn = 1 - turn;
+            let (from, to) = (&ends[1 - turn].0, &ends[turn].1);
+            fk::fk_into(
+                &m,
+                CableModel::Catenary,
+                black_box(to),
+                Some(from),
+                &mut data,
+                &opts,
+                &mut fk_out,
+            )
+        })
+    });
     c.bench_function("fk_line_pose", |b| {
         b.iter(|| {
             data.reset();

@@ -10,14 +10,70 @@ use crate::error::{CableError, Result};
 /// [`CableError::Singular`] naming `what` when LU fails or its solution
 /// amplifies rounding beyond use (rcond ~ 1e-13).
 pub fn solve6(a: &Matrix6<f64>, b: &Vector6<f64>, what: &'static str) -> Result<Vector6<f64>> {
-    let lu = a.lu();
-    let x = lu.solve(b).ok_or(CableError::Singular { what })?;
-    let scale = a.amax() * x.amax();
-    let res = (a * x - b).amax();
-    if !x.iter().all(|v| v.is_finite()) || res > 1e-8 * (scale + b.amax()) {
+    let x = lu_solve6(a, b).ok_or(CableError::Singular { what })?;
+    let scale = amax(a.as_slice()) * amax(x.as_slice());
+    let res = amax((a * x - b).as_slice());
+    if !x.iter().all(|v| v.is_finite()) || res > 1e-8 * (scale + amax(b.as_slice())) {
         return Err(CableError::Singular { what });
     }
     Ok(x)
+}
+
+/// The largest |entry| (a plain loop: nalgebra's `amax` goes through its
+/// strided iterators).
+fn amax(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
+/// `a x = b` by LU with partial pivoting on a fixed 6x6 array: the
+/// operations of nalgebra's `a.lu().solve(b)` in the same order (so the
+/// same bits), unrolled at this size, where the generic code spends most of
+/// its time on its views and iterators. `None` for an exactly zero pivot.
+fn lu_solve6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Option<Vector6<f64>> {
+    let mut m: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
+    let mut x: [f64; 6] = std::array::from_fn(|r| b[r]);
+    for i in 0..6 {
+        // the first row of the largest |entry| in column i, rows i..
+        let mut pivot = i;
+        for r in i + 1..6 {
+            if m[r][i].abs() > m[pivot][i].abs() {
+                pivot = r;
+            }
+        }
+        let diag = m[pivot][i];
+        if diag == 0.0 {
+            continue;
+        }
+        m.swap(i, pivot);
+        x.swap(i, pivot);
+        let inv = 1.0 / diag;
+        let row = m[i];
+        for r in i + 1..6 {
+            let l = m[r][i] * inv;
+            m[r][i] = l;
+            for k in i + 1..6 {
+                m[r][k] += -row[k] * l;
+            }
+        }
+    }
+    // L (unit diagonal) forward, then U backward, by columns.
+    for i in 0..5 {
+        let c = x[i];
+        for r in i + 1..6 {
+            x[r] += -c * m[r][i];
+        }
+    }
+    for i in (0..6).rev() {
+        if m[i][i] == 0.0 {
+            return None;
+        }
+        let c = x[i] / m[i][i];
+        x[i] = c;
+        for r in 0..i {
+            x[r] += -c * m[r][i];
+        }
+    }
+    Some(Vector6::from_column_slice(&x))
 }
 
 /// The general solution of the underdetermined `J d = rhs`, six equations
@@ -99,6 +155,28 @@ pub(crate) fn eliminate6(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// The unrolled LU gives nalgebra's bits, pivoting rows included.
+    #[test]
+    fn unrolled_lu_is_nalgebras() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for seed in 0..200u32 {
+            let a = Matrix6::from_fn(|r, c| next() * if seed % 3 == 0 && r == c { 1e-3 } else { 1.0 });
+            let b = Vector6::from_fn(|_, _| next());
+            let want = a.lu().solve(&b).unwrap();
+            let got = lu_solve6(&a, &b).unwrap();
+            assert_eq!(got, want, "seed {seed}");
+        }
+        let mut singular = Matrix6::identity();
+        singular[(3, 3)] = 0.0;
+        assert!(lu_solve6(&singular, &Vector6::zeros()).is_none());
+    }
 
     /// Every solution the elimination describes solves the system: free
     /// unknowns set at random, the basic ones from them.

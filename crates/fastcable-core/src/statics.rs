@@ -143,10 +143,8 @@ pub fn pose_jacobian(
     // With respect to the twist (dp, dtheta): dA = dp - [r]x dtheta, d(B - A) = -dA.
     let mut jx = Matrix6::zeros();
     for (g, (force, d)) in geometry.iter().zip(forces) {
-        let r = skew(&g.lever);
-        let f = skew(&force);
-        let dr = d * r;
-        let rd = r * d;
+        let dr = times_skew(&d, &g.lever);
+        let rd = skew_times(&g.lever, &d);
         let mut fp = jx.fixed_view_mut::<3, 3>(0, 0);
         fp -= d;
         let mut ft = jx.fixed_view_mut::<3, 3>(0, 3);
@@ -154,10 +152,34 @@ pub fn pose_jacobian(
         let mut mp = jx.fixed_view_mut::<3, 3>(3, 0);
         mp -= rd;
         let mut mt = jx.fixed_view_mut::<3, 3>(3, 3);
-        mt += f * r + rd * r;
+        mt += skew_times(&force, &skew(&g.lever)) + times_skew(&rd, &g.lever);
     }
+    // The angles' columns through the Euler rate matrix: J_x diag(I, E).
     let e = euler_rate_matrix(pose);
-    let mut t = Matrix6::identity();
-    t.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
-    jx * t
+    let mut j = jx;
+    for r in 0..6 {
+        for c in 0..3 {
+            j[(r, 3 + c)] = jx[(r, 3)] * e[(0, c)] + jx[(r, 4)] * e[(1, c)] + jx[(r, 5)] * e[(2, c)];
+        }
+    }
+    j
+}
+
+/// `a [l]x`, the product with a cross-product matrix, without its zeros
+/// (the terms of the full product in its order, so the same value).
+fn times_skew(a: &Matrix3<f64>, l: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| match j {
+        0 => a[(i, 1)] * l.z + a[(i, 2)] * -l.y,
+        1 => a[(i, 0)] * -l.z + a[(i, 2)] * l.x,
+        _ => a[(i, 0)] * l.y + a[(i, 1)] * -l.x,
+    })
+}
+
+/// `[l]x a` (as [`times_skew`]).
+fn skew_times(l: &Vector3<f64>, a: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| match i {
+        0 => -l.z * a[(1, j)] + l.y * a[(2, j)],
+        1 => l.z * a[(0, j)] + -l.x * a[(2, j)],
+        _ => -l.y * a[(0, j)] + l.x * a[(1, j)],
+    })
 }
