@@ -83,18 +83,31 @@ impl LpData {
 }
 
 /// A cable's last solution and its sensitivity, to predict the forces at a
-/// nearby geometry to first order.
+/// nearby geometry and length to first order.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WarmStart {
     pub(crate) forces: EndForces,
     pub(crate) span: f64,
     pub(crate) height: f64,
+    /// d(H, V_A)/d(span, height) at fixed length.
     pub(crate) gain: Matrix2<f64>,
+    /// The unstrained length (m), and d(H, V_A)/d(length) at fixed end
+    /// points (N/m; zero where not known).
+    pub(crate) length: f64,
+    pub(crate) length_rate: Vector2<f64>,
 }
 
 impl WarmStart {
-    pub(crate) fn predict(&self, g: &CableGeometry) -> EndForces {
-        let d = self.gain * Vector2::new(g.span - self.span, g.height - self.height);
+    /// Whether geometry `g` and `length` are within 1% of the cable's chord
+    /// and length from this start's.
+    pub(crate) fn near(&self, g: &CableGeometry, length: f64) -> bool {
+        (g.span - self.span).hypot(g.height - self.height) <= 0.01 * g.chord
+            && (length - self.length).abs() <= 0.01 * length
+    }
+
+    pub(crate) fn predict(&self, g: &CableGeometry, length: f64) -> EndForces {
+        let d = self.gain * Vector2::new(g.span - self.span, g.height - self.height)
+            + self.length_rate * (length - self.length);
         EndForces {
             horizontal: self.forces.horizontal + d.x,
             vertical_a: self.forces.vertical_a + d.y,

@@ -78,7 +78,7 @@ pub(crate) fn evaluate_at(
                 reason: "the pose puts a cable beyond floating point range",
             });
         }
-        let start = warm.get(i).copied().flatten().map(|w| w.predict(g));
+        let start = warm.get(i).copied().flatten().map(|w| w.predict(g, lengths[i]));
         let cf = cable_force(kind, g, lengths[i], spec, start, &opts.cable)?;
         if !(cf.force.iter().all(|v| v.is_finite()) && cf.jacobian.iter().all(|v| v.is_finite())) {
             return Err(CableError::InvalidInput {

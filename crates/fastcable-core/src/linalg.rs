@@ -30,14 +30,19 @@ fn amax(v: &[f64]) -> f64 {
 /// same bits), unrolled at this size, where the generic code spends most of
 /// its time on its views and iterators. `None` for an exactly zero pivot.
 fn lu_solve6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Option<Vector6<f64>> {
+    // Every loop runs over all six rows or columns, the triangles by a
+    // guard on the index: constant bounds the compiler unrolls, the guards
+    // then fold away.
     let mut m: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
     let mut x: [f64; 6] = std::array::from_fn(|r| b[r]);
     for i in 0..6 {
         // the first row of the largest |entry| in column i, rows i..
         let mut pivot = i;
-        for r in i + 1..6 {
-            if m[r][i].abs() > m[pivot][i].abs() {
+        let mut largest = m[i][i].abs();
+        for r in 0..6 {
+            if r > i && m[r][i].abs() > largest {
                 pivot = r;
+                largest = m[r][i].abs();
             }
         }
         let diag = m[pivot][i];
@@ -48,19 +53,25 @@ fn lu_solve6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Option<Vector6<f64>> {
         x.swap(i, pivot);
         let inv = 1.0 / diag;
         let row = m[i];
-        for r in i + 1..6 {
-            let l = m[r][i] * inv;
-            m[r][i] = l;
-            for k in i + 1..6 {
-                m[r][k] += -row[k] * l;
+        for r in 0..6 {
+            if r > i {
+                let l = m[r][i] * inv;
+                m[r][i] = l;
+                for k in 0..6 {
+                    if k > i {
+                        m[r][k] += -row[k] * l;
+                    }
+                }
             }
         }
     }
     // L (unit diagonal) forward, then U backward, by columns.
-    for i in 0..5 {
+    for i in 0..6 {
         let c = x[i];
-        for r in i + 1..6 {
-            x[r] += -c * m[r][i];
+        for r in 0..6 {
+            if r > i {
+                x[r] += -c * m[r][i];
+            }
         }
     }
     for i in (0..6).rev() {
@@ -69,8 +80,10 @@ fn lu_solve6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Option<Vector6<f64>> {
         }
         let c = x[i] / m[i][i];
         x[i] = c;
-        for r in 0..i {
-            x[r] += -c * m[r][i];
+        for r in 0..6 {
+            if r < i {
+                x[r] += -c * m[r][i];
+            }
         }
     }
     Some(Vector6::from_column_slice(&x))

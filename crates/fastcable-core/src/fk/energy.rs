@@ -93,12 +93,14 @@ pub(crate) fn newton(
         }
         std::mem::swap(&mut data.eval, &mut data.trial);
         let ev = &data.eval;
-        for ((w, c), g) in data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry) {
+        for (((w, c), g), l) in data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
             *w = Some(WarmStart {
                 forces: c.ends,
                 span: g.span,
                 height: g.height,
                 gain: c.gain,
+                length: *l,
+                length_rate: nalgebra::Vector2::zeros(),
             });
         }
         let step = (alpha * dq).amax();

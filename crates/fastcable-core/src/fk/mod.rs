@@ -11,7 +11,7 @@ mod coupled;
 mod energy;
 mod seed;
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 use crate::catenary::EndForces;
 use crate::data::{Data, WarmStart};
@@ -164,16 +164,39 @@ fn catenary_first(
     out: &mut FkSolution,
 ) -> Result<()> {
     if kind == CableModel::Catenary {
-        let coupled = if start_forces(model, lengths, start, data, opts) {
-            coupled::coupled_newton(model, lengths, start, data, opts, out)
-        } else {
-            Err(CableError::NotConverged {
-                iterations: 0,
-                residual: f64::INFINITY,
-            })
-        };
+        // From the last answer's forces where every cable has one near (a
+        // control loop's or a trajectory's last call): the platform's
+        // weight fixes them, so they change little as the pose moves, while
+        // the forces closing each cable at the start pose change with the
+        // stiffness times the start's error (measured: 3 Newton steps
+        // against 4 from solved cables, 1 cm and 10 mrad away, and no more
+        // from a trajectory's extrapolated start). Should that fail, from
+        // the cables solved at the start.
+        let mut coupled = Err(CableError::NotConverged {
+            iterations: 0,
+            residual: f64::INFINITY,
+        });
+        // Both within the one budget of Newton steps.
+        let mut spent = 0;
+        for last_forces in [true, false] {
+            if spent > 0 && spent >= opts.max_iterations {
+                break;
+            }
+            let budget = KinematicsOptions {
+                max_iterations: opts.max_iterations - spent,
+                ..*opts
+            };
+            if start_forces(model, lengths, start, data, opts, last_forces) {
+                coupled = coupled::coupled_newton(model, lengths, start, data, &budget, out);
+                match &coupled {
+                    Ok(()) => break,
+                    Err(e) => spent += e.iterations().unwrap_or(0),
+                }
+            }
+        }
         match coupled {
             Ok(()) => {
+                out.iterations += spent;
                 // The warm starts at the answer's (canonical) pose: the last
                 // Newton evaluation's where that is the pose itself.
                 let reuse = out.pose == data.coupled.pose;
@@ -194,6 +217,8 @@ fn catenary_first(
                         span: g.span,
                         height: g.height,
                         gain,
+                        length: lengths[i],
+                        length_rate: -(gain * Vector2::new(ev.d_length[0], ev.d_length[1])),
                     });
                 }
                 return Ok(());
@@ -240,13 +265,32 @@ fn fill_exits(
     Ok(())
 }
 
-/// Every cable solved at the start pose (from its warm start), into the
-/// coupled Newton's forces; false if one fails.
-fn start_forces(model: &Manipulator, lengths: &[f64], start: &Pose, data: &mut Data, opts: &KinematicsOptions) -> bool {
+/// Every cable's force at the start pose into the coupled Newton's: with
+/// `last_forces`, each cable's last answer's forces as they are (false
+/// unless every cable has one from end points and a length within 1% of
+/// these); else solved there (from the warm start's first-order prediction
+/// at the start's geometry and lengths), false if a solve fails.
+fn start_forces(
+    model: &Manipulator,
+    lengths: &[f64],
+    start: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    last_forces: bool,
+) -> bool {
     let geometry = &mut data.coupled.geometry;
     cable_geometry_into(model, start, geometry);
     for (i, (g, spec)) in geometry.iter().zip(model.cables()).enumerate() {
-        let w = data.warm[i].map(|w| w.predict(g));
+        if last_forces {
+            match data.warm[i] {
+                Some(last) if last.near(g, lengths[i]) => {
+                    data.coupled.forces[i] = last.forces;
+                    continue;
+                }
+                _ => return false,
+            }
+        }
+        let w = data.warm[i].map(|w| w.predict(g, lengths[i]));
         match catenary_solve(spec, g, lengths[i], w, &opts.cable) {
             Ok(s) => data.coupled.forces[i] = s.forces,
             Err(_) => return false,
