@@ -184,8 +184,11 @@ where
             }
             q = trial;
             f = ft;
-            // The energy Newton takes it from here to full accuracy.
-            if f.amax() < 1e-9 * scale {
+            // The catenary's (or the line model's energy) Newton takes it
+            // from here to full accuracy: a micrometre per metre is far
+            // within its quadratic convergence, and closer than the line
+            // model is to the catenary's answer.
+            if f.amax() < 1e-6 * scale {
                 break;
             }
         }
