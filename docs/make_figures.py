@@ -1,6 +1,6 @@
 """Figures of the README that the study's report does not make.
 
-python docs/make_figures.py      # writes docs/figures/cogiro_tensions.png and fast_workspace.png
+python docs/make_figures.py      # writes docs/figures/{cogiro_tensions,fast_workspace,fast500_sensitivity}.png
 """
 
 from __future__ import annotations
@@ -46,6 +46,18 @@ def fast_workspace() -> Path:
     return path
 
 
+def fast500_sensitivity() -> Path:
+    """The full-scale FAST's first-order sensitivity and its Monte Carlo."""
+    from fastcable.sensitivity_report import write_sensitivity_report
+
+    with tempfile.TemporaryDirectory() as tmp:
+        report = write_sensitivity_report(fc.load_model("fast-500m"), tmp, name="fast-500m")
+        path = OUT / "fast500_sensitivity.png"
+        shutil.copyfile(report.figure, path)
+    return path
+
+
 if __name__ == "__main__":
     print(cogiro_tensions())
     print(fast_workspace())
+    print(fast500_sensitivity())

@@ -59,6 +59,7 @@ from fastcable.trajectories import (
     line_trajectory,
     paper_trajectories,
 )
+from fastcable.uncertainty import MonteCarlo, Sensitivity, monte_carlo, sensitivity
 from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
@@ -74,7 +75,9 @@ __all__ = [
     "FkResult",
     "IkResult",
     "Manipulator",
+    "MonteCarlo",
     "Polynomial",
+    "Sensitivity",
     "SingularConfigurationError",
     "SlackCableError",
     "StudyConfig",
@@ -102,8 +105,10 @@ __all__ = [
     "line_unstrained_length",
     "load_model",
     "models",
+    "monte_carlo",
     "paper_trajectories",
     "pose_errors",
     "reach",
     "run_study",
+    "sensitivity",
 ]

@@ -9,6 +9,8 @@
     fastcable calibrate --lengths LENGTHS.csv --poses POSES.csv [--params ...] [-o MODEL.toml]
     fastcable workspace [--model NAME | --config FILE] [--cable both|catenary|line] [-o DIR]
                         [--wrench FX FY FZ MX MY MZ ...]
+    fastcable sensitivity [--model NAME | --config FILE] [-o DIR] [--poses N] [--samples N]
+                          [--seed N]
 
 ``-i/--input`` names what is read, ``--format`` and ``-o/--output`` what is
 written. Usage errors (unknown options, a wrong count of numbers) exit with
@@ -66,6 +68,7 @@ examples:
   fastcable ik 0.5 -0.3 2.2 0 0 0 --model cogiro   another robot
   fastcable fk 21.8 21.8 21.8 21.8 21.8 21.8  where the platform hangs
   fastcable workspace --model cogiro          where the robot can hold its platform
+  fastcable sensitivity --model fast-500m     what parameter errors cost in pose error
 
 units: SI (m, N, rad; degrees with --deg). Poses are x y z alpha beta gamma
 with R = Rz(gamma) Ry(beta) Rx(alpha); cables are numbered 1..m in the
@@ -222,6 +225,36 @@ def build_parser() -> argparse.ArgumentParser:
     )
     wsp.add_argument("--quiet", action="store_true", help="no progress or summary")
     _model_options(wsp)
+
+    sen = sub.add_parser(
+        "sensitivity",
+        help="how the model's parameter errors move the platform: first order and Monte Carlo",
+        description=textwrap.fill(
+            "Over the model's workspace: the position and orientation error one standard "
+            "uncertainty of each parameter (mass, w, EA, anchors, attachments, length offsets) "
+            "causes to first order, and the error distribution when all are off at once, for "
+            "the exact model's commands and the compensated line model's. Writes report.md, "
+            "results.json and sensitivity.png into DIR.",
+            width=80,
+        ),
+        formatter_class=_Formatter,
+    )
+    sen.add_argument(
+        "-o",
+        "--output",
+        metavar="DIR",
+        default="fastcable-sensitivity",
+        help="output directory (default: %(default)s)",
+    )
+    sen.add_argument(
+        "--poses", type=int, default=300, metavar="N", help="workspace poses (default: 300)"
+    )
+    sen.add_argument(
+        "--samples", type=int, default=200, metavar="N", help="Monte Carlo samples (default: 200)"
+    )
+    sen.add_argument("--seed", type=int, default=0, help="seed of poses and draws (default: 0)")
+    sen.add_argument("--quiet", action="store_true", help="no progress or summary")
+    _model_options(sen)
 
     cal = sub.add_parser(
         "calibrate",
@@ -582,6 +615,38 @@ def _cmd_workspace(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    require("fastcable sensitivity", "matplotlib", "rich")
+    from rich.console import Console
+    from rich.progress import Progress, TextColumn, TimeElapsedColumn
+
+    from fastcable.sensitivity_report import write_sensitivity_report
+
+    if not 1 <= args.poses <= 100_000:
+        raise _UsageError(f"--poses must be from 1 to 100000, got {args.poses}")
+    if not 1 <= args.samples <= 100_000:
+        raise _UsageError(f"--samples must be from 1 to 100000, got {args.samples}")
+    robot = _robot(args)
+    console = Console(file=sys.stderr)
+    columns = (TextColumn("{task.description}"), TimeElapsedColumn())
+    with Progress(*columns, console=console, disable=args.quiet) as bar:
+        task = bar.add_task("starting", total=None)
+        report = write_sensitivity_report(
+            robot,
+            args.output,
+            name=args.config or args.model,
+            poses=args.poses,
+            samples=args.samples,
+            seed=args.seed,
+            progress=lambda step: bar.update(task, description=step),
+        )
+    if not args.quiet:
+        for key, row in report.monte_carlo.summary().items():
+            print(f"  {key} commands: {row['position_rms_mm']:.3g} mm RMS")
+        print(f"  report: {report.report}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``fastcable`` command with ``argv`` (default ``sys.argv[1:]``); the exit status.
 
@@ -602,6 +667,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_workspace(args)
         if args.command == "calibrate":
             return _cmd_calibrate(args)
+        if args.command == "sensitivity":
+            return _cmd_sensitivity(args)
         robot = _robot(args)
         run = _cmd_ik if args.command == "ik" else _cmd_fk
         if args.output:
