@@ -40,9 +40,11 @@ __all__ = [
     "COEFFICIENT_NAMES",
     "PAPER",
     "PAPER_RMS_MM",
+    "QUADRATIC_TERMS",
     "Fit",
     "FitProblem",
     "Polynomial",
+    "Quadratic",
     "commanded_lengths",
     "error_norms",
     "fit_ga",
@@ -146,8 +148,72 @@ class Polynomial:
 #: The paper's printed coefficients (eq. 35).
 PAPER = Polynomial(a1=8.3721, a2=3.5328, b1=9.8747, b2=7.1498, c1=5.0527, c2=0.0894, d=3.2483)
 
+#: The terms of :class:`Quadratic`, in the order of its coefficients.
+QUADRATIC_TERMS: tuple[str, ...] = ("1", "L", "h", "H", "L^2", "h^2", "H^2", "L*h", "L*H", "h*H")
 
-def commanded_lengths(robot: Manipulator, poses: npt.ArrayLike, poly: Polynomial | None) -> Float:
+
+@dataclass(frozen=True)
+class Quadratic:
+    """A richer length correction than eq. 34: the full quadratic in (L, h, H).
+
+    ``dl0 = sum_k c_k t_k(L, h, H)`` over the ten terms of
+    :data:`QUADRATIC_TERMS` (1, L, h, H, their squares and their three
+    products), L and h in m, H in kN; the paper's polynomial is the same
+    without the three products (and with its own scaling).
+
+    Attributes
+    ----------
+    coefficients : tuple of float
+        Ten coefficients (m per unit of their term).
+    """
+
+    coefficients: tuple[float, ...] = (0.0,) * 10
+
+    def __post_init__(self) -> None:
+        c = self.coefficients
+        if len(c) != len(QUADRATIC_TERMS) or not all(math.isfinite(v) for v in c):
+            raise ValueError(f"coefficients must be {len(QUADRATIC_TERMS)} finite numbers, got {c}")
+
+    @staticmethod
+    def features(L: npt.ArrayLike, h: npt.ArrayLike, H: npt.ArrayLike) -> Float:
+        """The ten terms, shape ``broadcast(L, h, H).shape + (10,)``."""
+        Lb, hb, Hb = np.broadcast_arrays(
+            np.asarray(L, dtype=np.float64),
+            np.asarray(h, dtype=np.float64),
+            np.asarray(H, dtype=np.float64) * 1e-3,
+        )
+        out: Float = np.stack(
+            [np.ones_like(Lb), Lb, hb, Hb, Lb**2, hb**2, Hb**2, Lb * hb, Lb * Hb, hb * Hb],
+            axis=-1,
+        )
+        return out
+
+    def __call__(self, L: npt.ArrayLike, h: npt.ArrayLike, H: npt.ArrayLike) -> Float:
+        """The length correction dl0 (m), of the broadcast shape of L, h, H."""
+        out: Float = self.features(L, h, H) @ self.as_array()
+        return out
+
+    def as_array(self) -> Float:
+        """The coefficients as a (10,) array."""
+        return np.array(self.coefficients, dtype=np.float64)
+
+    def as_dict(self) -> dict[str, float]:
+        """The coefficients by term."""
+        return {t: float(v) for t, v in zip(QUADRATIC_TERMS, self.coefficients, strict=True)}
+
+    @classmethod
+    def from_array(cls, c: npt.ArrayLike) -> Quadratic:
+        """A correction from its ten coefficients."""
+        return cls(tuple(float(v) for v in np.asarray(c, dtype=np.float64).ravel()))
+
+
+#: A length correction: the paper's polynomial or the richer quadratic.
+Correction = Polynomial | Quadratic
+CorrectionName = Literal["paper", "quadratic"]
+Objective = Literal["position", "pose"]
+
+
+def commanded_lengths(robot: Manipulator, poses: npt.ArrayLike, poly: Correction | None) -> Float:
     """Unstrained lengths (n, m) (m) the compensated line model commands for ``poses``.
 
     ``IK_line(poses).lengths + poly(L, h, H)``; ``poly=None`` gives the line model alone.
@@ -157,7 +223,7 @@ def commanded_lengths(robot: Manipulator, poses: npt.ArrayLike, poly: Polynomial
     robot : Manipulator
     poses : array_like, (n, 6) or (6,)
         Target poses (m, rad).
-    poly : Polynomial or None
+    poly : Polynomial, Quadratic or None
     """
     ik = robot.ik(poses, cable="line")
     if poly is None:
@@ -282,17 +348,28 @@ class FitProblem:
     """
 
     def __init__(
-        self, robot: Manipulator, poses: npt.ArrayLike, *, scaling: Scaling = "whitened"
+        self,
+        robot: Manipulator,
+        poses: npt.ArrayLike,
+        *,
+        scaling: Scaling = "whitened",
+        correction: CorrectionName = "paper",
     ) -> None:
         self.robot = robot
         self.scaling = scaling
         self.poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
         if len(self.poses) == 0:
             raise ValueError("poses must hold at least one pose")
+        if correction not in ("paper", "quadratic"):
+            raise ValueError(f'correction must be "paper" or "quadratic", got {correction!r}')
+        self.correction: type[Polynomial] | type[Quadratic] = (
+            Polynomial if correction == "paper" else Quadratic
+        )
         ik = robot.ik(self.poses, cable="line")
         self.lengths: Float = ik.lengths
-        self.features: Float = Polynomial.features(ik.span, ik.height, ik.H)
-        a = self.features.reshape(-1, 7)
+        self.features: Float = self.correction.features(ik.span, ik.height, ik.H)
+        k = self.features.shape[-1]
+        a = self.features.reshape(-1, k)
         if scaling == "whitened":
             _, s, vt = np.linalg.svd(a, full_matrices=False)
             self.transform: Float = vt.T @ np.diag(math.sqrt(a.shape[0]) / s) * 1e-3
@@ -314,9 +391,21 @@ class FitProblem:
         return out
 
     def position_errors(self, coefficients: npt.ArrayLike) -> Float:
-        """Position error vectors (S, n, 3) (m) for S coefficient sets (S, 7), one FK call.
+        """Position error vectors (S, n, 3) (m) for S coefficient sets (S, k), one FK call.
 
         Failed FK rows get an error of :data:`FAILED_ERROR_MM` along z.
+        """
+        return self.pose_residuals(coefficients, None)
+
+    def pose_residuals(
+        self, coefficients: npt.ArrayLike, orientation_weight_m: float | None
+    ) -> Float:
+        """Residuals (S, n, 3) or (S, n, 6) (m) for S coefficient sets (S, k), one FK call.
+
+        The position error and, with ``orientation_weight_m``, the rotation
+        vector from target to reached orientation times that weight (m per
+        rad). Failed FK rows get a position error of :data:`FAILED_ERROR_MM`
+        along z and no orientation error.
         """
         c = np.atleast_2d(np.asarray(coefficients, dtype=np.float64))
         n_sets = len(c)
@@ -325,15 +414,30 @@ class FitProblem:
         guess = np.broadcast_to(self.poses, (n_sets, *self.poses.shape)).reshape(-1, 6)
         fk = self.robot.fk(lengths, cable="catenary", guess=guess, on_error="mask")
         self.evaluations += len(lengths)
-        e = (np.atleast_2d(fk.poses)[:, :3] - guess[:, :3]).reshape(n_sets, -1, 3)
+        reached = np.atleast_2d(fk.poses)
+        e = reached[:, :3] - guess[:, :3]
+        if orientation_weight_m is not None:
+            rot = np.zeros_like(e)
+            ok = np.all(np.isfinite(reached), axis=1)
+            ra = Rotation.from_euler("ZYX", reached[ok, 5:2:-1])
+            rb = Rotation.from_euler("ZYX", guess[ok, 5:2:-1])
+            rot[ok] = (rb.inv() * ra).as_rotvec() * orientation_weight_m
+            e = np.hstack([e, rot])
+        e = e.reshape(n_sets, len(self.poses), -1)
         bad = ~np.all(np.isfinite(e), axis=2)
-        e[bad] = (0.0, 0.0, FAILED_ERROR_MM * 1e-3)
+        e[bad] = 0.0
+        e[bad, 2] = FAILED_ERROR_MM * 1e-3
         out: Float = e
         return out
 
-    def rms_max_mm(self, coefficients: npt.ArrayLike) -> tuple[Float, Float]:
-        """RMS (eq. 29) and max (eq. 30) position error (mm) per coefficient set, each (S,)."""
-        norms = np.linalg.norm(self.position_errors(coefficients), axis=2) * 1e3
+    def rms_max_mm(
+        self, coefficients: npt.ArrayLike, orientation_weight_m: float | None = None
+    ) -> tuple[Float, Float]:
+        """RMS (eq. 29) and max (eq. 30) position error (mm) per coefficient set,
+        each (S,); with ``orientation_weight_m``, of the full-pose residuals of
+        :meth:`pose_residuals` (mm equivalent)."""
+        norms = np.linalg.norm(self.pose_residuals(coefficients, orientation_weight_m), axis=2)
+        norms *= 1e3
         rms: Float = np.sqrt(np.mean(norms**2, axis=1))
         mx: Float = norms.max(axis=1)
         return rms, mx
@@ -347,7 +451,8 @@ class Fit:
     ----------
     method : str
         ``"ga"`` or ``"least_squares"``.
-    polynomial : Polynomial
+    polynomial : Polynomial or Quadratic
+        The fitted correction.
     rms_mm, max_mm : float
         RMS and largest position error on the fit set (mm).
     iterations : int
@@ -363,7 +468,7 @@ class Fit:
     """
 
     method: str
-    polynomial: Polynomial
+    polynomial: Correction
     rms_mm: float
     max_mm: float
     iterations: int
@@ -374,7 +479,7 @@ class Fit:
 
     @property
     def coefficients(self) -> dict[str, float]:
-        """The fitted coefficients a1..d by name."""
+        """The fitted coefficients by name (a1..d) or term (:class:`Quadratic`)."""
         return self.polynomial.as_dict()
 
     @property
@@ -515,17 +620,21 @@ def fit_least_squares(
     max_iterations: int = 10,
     rtol: float = 1e-6,
     step_mm: float = 0.1,
+    objective: Objective = "position",
+    orientation_weight_m: float | None = None,
+    correction: CorrectionName = "paper",
+    start: Literal["line", "lengths"] = "lengths",
     progress: Progress | None = None,
 ) -> Fit:
-    """Gauss-Newton on the pose objective of eq. 29: least squares of the position errors.
+    """Gauss-Newton on the pose objective: least squares of the position errors
+    (eq. 29), or of the full pose errors.
 
     The correction is linear in the coefficients and the pose error nearly
     linear in the correction, so a few steps from the line model (all
-    coefficients zero) converge. The Jacobian of the 3n position residuals
-    with respect to the whitened coordinates of :class:`FitProblem` is taken
-    by central differences of step ``step_mm``, the base point and all 14
-    perturbed sets in one batched FK call; a step that does not lower the
-    RMS is halved.
+    coefficients zero) converge. The Jacobian of the residuals with respect
+    to the whitened coordinates of :class:`FitProblem` is taken by central
+    differences of step ``step_mm``, the base point and all perturbed sets
+    in one batched FK call; a step that does not lower the RMS is halved.
 
     Parameters
     ----------
@@ -538,32 +647,75 @@ def fit_least_squares(
         Stop when a step lowers the RMS by less than this fraction.
     step_mm : float
         Finite-difference step in the whitened coordinates (mm RMS of length).
+    objective : {"position", "pose"}
+        ``"position"``: eq. 29, the position errors alone (which leaves the
+        orientation to whatever the position fit gives it); ``"pose"``: the
+        position errors and the orientation errors (rotation vectors) times
+        ``orientation_weight_m``.
+    orientation_weight_m : float, optional
+        Metres of residual per radian of orientation error for ``"pose"``:
+        default the platform's largest attachment radius, the displacement
+        the rotation gives its cable points.
+    correction : {"paper", "quadratic"}
+        The paper's seven-coefficient polynomial (eq. 34) or the full
+        quadratic in (L, h, H) (:class:`Quadratic`, ten coefficients).
+    start : {"line", "lengths"}
+        ``"line"``: from all coefficients zero (the line model alone);
+        ``"lengths"``: from the correction's least-squares fit to the exact
+        one in length space (IK_catenary - IK_line), near the answer (where
+        the line model is metres off, as at full scale, FK of its lengths
+        fails from the targets and the first steps see little).
     progress : callable, optional
         Called as ``progress(step, rms_mm)`` after each step.
 
     Returns
     -------
     Fit
+        ``rms_mm`` and ``max_mm`` are the position errors on the fit set
+        whatever the objective; ``history`` holds the objective's RMS.
     """
     t0 = time.perf_counter()
-    problem = FitProblem(robot, poses)
-    u = np.zeros(7)
-    eye = np.eye(7) * step_mm
+    if objective not in ("position", "pose"):
+        raise ValueError(f'objective must be "position" or "pose", got {objective!r}')
+    weight: float | None = None
+    if objective == "pose":
+        weight = (
+            float(np.max(np.linalg.norm(robot.attachments, axis=1)))
+            if orientation_weight_m is None
+            else float(orientation_weight_m)
+        )
+        if not (math.isfinite(weight) and weight > 0):
+            raise ValueError(f"orientation_weight_m must be finite and > 0, got {weight!r}")
+    problem = FitProblem(robot, poses, correction=correction)
+    k = problem.features.shape[-1]
+    u = np.zeros(k)
+    if start == "lengths":
+        # the correction's least-squares fit to the exact one in length
+        # space (IK_catenary - IK_line): near the answer, where every FK
+        # converges from its target
+        needed = robot.ik(problem.poses, cable="catenary").lengths - problem.lengths
+        a = problem.features.reshape(-1, k) @ problem.transform
+        u = np.asarray(np.linalg.lstsq(a, needed.ravel(), rcond=None)[0], dtype=np.float64)
+    elif start != "line":
+        raise ValueError(f'start must be "line" or "lengths", got {start!r}')
+    eye = np.eye(k) * step_mm
     history: list[float] = []
     rms = math.inf
     steps = 0
     for steps in range(1, max_iterations + 1):
         sets = np.vstack([u[None], u + eye, u - eye])
-        e = problem.position_errors(problem.coefficients(sets)).reshape(15, -1) * 1e3  # mm
+        res = problem.pose_residuals(problem.coefficients(sets), weight)
+        dims = res.shape[-1]
+        e = res.reshape(2 * k + 1, -1) * 1e3  # mm
         r0 = e[0]
         if steps == 1:
-            rms = float(np.sqrt(np.mean(np.sum(r0.reshape(-1, 3) ** 2, axis=1))))
-        jac = ((e[1:8] - e[8:15]) / (2.0 * step_mm)).T  # (3n, 7): mm per mm
+            rms = float(np.sqrt(np.mean(np.sum(r0.reshape(-1, dims) ** 2, axis=1))))
+        jac = ((e[1 : k + 1] - e[k + 1 :]) / (2.0 * step_mm)).T  # (dims n, k): mm per mm
         du, *_ = np.linalg.lstsq(jac, -r0, rcond=None)
         scale = 1.0
         while True:
             trial = u + scale * du
-            t_rms, _ = problem.rms_max_mm(problem.coefficients(trial))
+            t_rms, _ = problem.rms_max_mm(problem.coefficients(trial), weight)
             if float(t_rms[0]) < rms or scale < 1e-3:
                 break
             scale *= 0.5
@@ -580,7 +732,7 @@ def fit_least_squares(
     rms_a, mx_a = problem.rms_max_mm(c)
     return Fit(
         method="least_squares",
-        polynomial=Polynomial.from_array(c),
+        polynomial=problem.correction.from_array(c),
         rms_mm=float(rms_a[0]),
         max_mm=float(mx_a[0]),
         iterations=steps,
@@ -590,11 +742,16 @@ def fit_least_squares(
         settings={
             "method": "Gauss-Newton, central-difference Jacobian through the catenary FK",
             "search_space": "the whitened coordinates of the ga fit",
-            "start": "all coefficients zero (the line model alone)",
+            "start": "all coefficients zero (the line model alone)"
+            if start == "line"
+            else "the least-squares fit to the exact correction in length space",
             "step_mm": step_mm,
             "max_iterations": max_iterations,
             "rtol": rtol,
             "eps0_mm": 1.0,
             "n_samples": len(problem.poses),
+            "objective": objective,
+            "orientation_weight_m": weight,
+            "correction": correction,
         },
     )

@@ -33,7 +33,7 @@ from fastcable._core import __version__
 from fastcable._extras import require
 from fastcable.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
 from fastcable.manipulator import Manipulator, fast_model
-from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.study import FULL_POSE_LABELS, STRATEGIES, STRATEGY_LABELS, StudyResult
 from fastcable.trajectories import PAPER_MEASURED_RMS_MM
 
 __all__ = ["ReportFiles", "check_targets", "results_dict", "write_report"]
@@ -203,6 +203,7 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
         "compensation": comp,
         "paper_coefficients_diagnostics": result.paper_diagnostics,
         "trajectories": trajs,
+        "full_pose": _full_pose_dict(result),
         "speed_us_per_pose": result.speed,
         "targets": check_targets(result),
         "timings_s": result.timings,
@@ -210,6 +211,24 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
     }
     cleaned: dict[str, Any] = _clean(out)
     return cleaned
+
+
+def _full_pose_dict(result: StudyResult) -> dict[str, Any] | None:
+    fp = result.full_pose
+    if fp is None:
+        return None
+    return {
+        "orientation_weight_m": fp.orientation_weight_m,
+        "fits": {
+            name: {
+                "coefficients": f.polynomial.as_dict(),
+                "settings": dict(f.settings),
+                "held_out": fp.validation[name].summary(),
+                "trajectories": {t: e[name].summary() for t, e in fp.trajectories.items()},
+            }
+            for name, f in fp.fits.items()
+        },
+    }
 
 
 # ---------------------------------------------------------------------------
@@ -555,7 +574,40 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
         add(f"\n![{name} trajectory]({figs[f'trajectory_{name}'].name})\n")
 
-    add("## 4. The cables\n")
+    fp = result.full_pose
+    if fp is not None:
+        add("## 4. Compensating the full pose\n")
+        add(
+            "Eq. 29 fits the correction to the position error alone, which leaves the "
+            "orientation to whatever that fit gives it. Beside it: the same seven "
+            "coefficients fitted to the full pose (the position error and the orientation "
+            f"error's rotation vector times {fp.orientation_weight_m:g} m/rad, the "
+            "platform's largest attachment radius), and the full quadratic in (L, h, H) (ten "
+            "coefficients: the paper's terms and the three products), fitted either way. "
+            "Held out, and along the trajectories (FK run along the path):\n"
+        )
+        rows = []
+        for name in fp.fits:
+            v = fp.validation[name].summary()
+            row = [FULL_POSE_LABELS[name], _f(v["rms_mm"], 4), _f(v["rms_mrad"], 4)]
+            for tname in fp.trajectories:
+                e = fp.trajectories[tname][name].summary()
+                row.append(f"{_f(e['rms_mm'], 3)} / {_f(e['rms_mrad'], 3)}")
+            rows.append(row)
+        add(
+            _table(
+                [
+                    "correction, objective",
+                    "held out RMS (mm)",
+                    "held out RMS (mrad)",
+                    *(f"{tname}: mm / mrad" for tname in fp.trajectories),
+                ],
+                rows,
+            )
+        )
+        add("")
+
+    add("## 5. The cables\n")
     add(
         "Each cable hangs a few hundred millimetres below its chord; that sag, not the "
         "stretch, is what the line model misses.\n"
@@ -563,7 +615,7 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add(f"![Cable profiles]({figs['cable_profiles'].name})\n")
 
     sp = result.speed
-    add("## 5. The exact model in real time\n")
+    add("## 6. The exact model in real time\n")
     add(
         f"Measured here on the circle's {int(sp['n_batch']):,} poses: exact catenary IK "
         f"{_f(sp['ik_catenary_batch_us'], 2)} µs per pose in a batch, "

@@ -26,8 +26,10 @@ import numpy.typing as npt
 from fastcable._extras import require
 from fastcable.compensation import (
     PAPER,
+    Correction,
+    CorrectionName,
     Fit,
-    Polynomial,
+    Objective,
     commanded_lengths,
     error_norms,
     fit_ga,
@@ -196,6 +198,8 @@ class StudyResult:
     fk_default_failures : int
         Held-out poses where FK of the exact lengths from the model's default
         start failed (the error of the exact IK is then from the target).
+    full_pose : FullPoseResult or None
+        The full-pose objective and the richer correction against eq. 29.
     """
 
     config: StudyConfig
@@ -205,7 +209,7 @@ class StudyResult:
     workspace: Workspace
     fit_poses: Float
     validation_poses: Float
-    polynomials: dict[str, Polynomial]
+    polynomials: dict[str, Correction]
     fits: dict[str, Fit]
     validation: dict[str, ErrorSet]
     needed_correction: Float
@@ -219,6 +223,46 @@ class StudyResult:
     seconds: float = 0.0
     limits_lifted: bool = False
     fk_default_failures: int = 0
+    full_pose: FullPoseResult | None = None
+
+
+#: The corrections :class:`FullPoseResult` compares: name -> (correction, objective).
+FULL_POSE_FITS: dict[str, tuple[CorrectionName, Objective]] = {
+    "least_squares": ("paper", "position"),
+    "pose": ("paper", "pose"),
+    "quadratic": ("quadratic", "position"),
+    "quadratic_pose": ("quadratic", "pose"),
+}
+#: Their labels in the report.
+FULL_POSE_LABELS: dict[str, str] = {
+    "least_squares": "eq. 29: 7 coefficients, position",
+    "pose": "7 coefficients, full pose",
+    "quadratic": "quadratic (10), position",
+    "quadratic_pose": "quadratic (10), full pose",
+}
+
+
+@dataclass(frozen=True)
+class FullPoseResult:
+    """The compensation fitted to the full pose and with the richer correction,
+    against eq. 29's fit (:data:`FULL_POSE_FITS`).
+
+    Attributes
+    ----------
+    orientation_weight_m : float
+        Metres of residual per radian of orientation error in the full-pose
+        objective (the platform's largest attachment radius).
+    fits : dict of str to Fit
+    validation : dict of str to ErrorSet
+        Held-out errors of each.
+    trajectories : dict of str to dict of str to ErrorSet
+        Per trajectory, each one's errors along it (FK run along the path).
+    """
+
+    orientation_weight_m: float
+    fits: dict[str, Fit]
+    validation: dict[str, ErrorSet]
+    trajectories: dict[str, dict[str, ErrorSet]]
 
 
 # ---------------------------------------------------------------------------
@@ -287,7 +331,7 @@ class _Progress:
 # the study
 # ---------------------------------------------------------------------------
 def _strategy_lengths(
-    robot: Manipulator, poses: Float, strategy: str, polys: dict[str, Polynomial]
+    robot: Manipulator, poses: Float, strategy: str, polys: dict[str, Correction]
 ) -> Float:
     if strategy == "catenary":
         out: Float = robot.ik(poses, cable="catenary").lengths
@@ -422,7 +466,7 @@ def run_study(
         timings["line model error"] = time.perf_counter() - t
 
         # -- fits
-        polys: dict[str, Polynomial] = {"paper": PAPER}
+        polys: dict[str, Correction] = {"paper": PAPER}
         fits: dict[str, Fit] = {}
         t = time.perf_counter()
         with bars.task("least-squares fit (Gauss-Newton)", 10) as adv:
@@ -487,6 +531,47 @@ def run_study(
                 traj_results[tname] = TrajectoryResult(traj, errs)
         timings["trajectories"] = time.perf_counter() - t
 
+        # -- the full pose: eq. 29's fit against the full-pose objective and
+        # the richer correction, held out and along the trajectories
+        t = time.perf_counter()
+        weight = float(np.max(np.linalg.norm(robot.attachments, axis=1)))
+        pose_fits: dict[str, Fit] = {"least_squares": ls}
+        with bars.task("full-pose fits", len(FULL_POSE_FITS) - 1) as adv:
+            for name, (corr, obj) in FULL_POSE_FITS.items():
+                if name != "least_squares":
+                    pose_fits[name] = fit_least_squares(
+                        robot,
+                        fit_poses,
+                        objective=obj,
+                        correction=corr,
+                        orientation_weight_m=weight,
+                    )
+                    adv(1, name)
+        pose_val = {
+            name: ErrorSet.of(
+                pose_errors(robot, val_poses, commanded_lengths(robot, val_poses, f.polynomial)),
+                val_poses,
+            )
+            for name, f in pose_fits.items()
+        }
+        pose_trajs = {
+            tname: {
+                name: ErrorSet.of(
+                    pose_errors(
+                        robot,
+                        traj.poses,
+                        commanded_lengths(robot, traj.poses, f.polynomial),
+                        sequence=True,
+                    ),
+                    traj.poses,
+                )
+                for name, f in pose_fits.items()
+            }
+            for tname, traj in trajs.items()
+        }
+        full_pose = FullPoseResult(weight, pose_fits, pose_val, pose_trajs)
+        timings["full-pose fits"] = time.perf_counter() - t
+
         t = time.perf_counter()
         speed = _speed(robot, trajs["circle"].poses)
         timings["speed measurement"] = time.perf_counter() - t
@@ -513,4 +598,5 @@ def run_study(
         seconds=time.perf_counter() - t_start,
         limits_lifted=limits_lifted,
         fk_default_failures=int(default_failures.size),
+        full_pose=full_pose,
     )

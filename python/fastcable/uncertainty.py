@@ -38,7 +38,7 @@ from fastcable.calibration import (
     _orientation_residual,
     general_config,
 )
-from fastcable.compensation import Polynomial, commanded_lengths
+from fastcable.compensation import Correction, commanded_lengths
 from fastcable.manipulator import Manipulator
 
 __all__ = [
@@ -318,7 +318,7 @@ def monte_carlo(
     samples: int = 200,
     seed: int = 0,
     uncertainty: Mapping[str, float] | None = None,
-    polynomial: Polynomial | None = None,
+    polynomial: Correction | None = None,
 ) -> MonteCarlo:
     """Pose errors of ``samples`` robots drawn around ``robot``, at ``poses``.
 
