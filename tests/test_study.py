@@ -469,3 +469,25 @@ def test_the_study_runs_on_the_eight_cable_robot(tmp_path: Path) -> None:
     assert {"line", "arc", "circle"} <= set(traj)
     # The exact catenary IK leaves no trajectory error on this robot either.
     assert all(traj[t]["catenary"]["max_mm"] < 1e-6 for t in ("line", "arc", "circle"))
+
+
+def test_the_full_pose_fits_are_reported_against_eq29(study: StudyResult) -> None:
+    """The study's section 4: the four corrections held out and along every
+    trajectory; the full-pose objective repairs the orientation eq. 29 gives up."""
+    from fastcable.report import results_dict
+
+    fp = study.full_pose
+    assert fp is not None and set(fp.fits) == {
+        "least_squares",
+        "pose",
+        "quadratic",
+        "quadratic_pose",
+    }
+    assert fp.fits["least_squares"] is study.fits["least_squares"]
+    eq29, pose = fp.validation["least_squares"].summary(), fp.validation["pose"].summary()
+    assert pose["rms_mrad"] < eq29["rms_mrad"] / 4
+    res = results_dict(study)["full_pose"]
+    assert res["orientation_weight_m"] == pytest.approx(0.5)
+    for name, entry in res["fits"].items():
+        assert set(entry["trajectories"]) == set(study.trajectories), name
+        assert entry["settings"]["objective"] in ("position", "pose")
