@@ -163,3 +163,60 @@ def test_side_by_side_with_the_papers_polynomial_fitted_to_the_same_data() -> No
     # leaves only what the noise allows
     assert err["polynomial"] < 0.5 * err["line"]
     assert err["calibrated"] < NOISE_M < err["polynomial"]
+
+
+def z_scores_are_standard(values: list[float]) -> None:
+    """A standard normal's spread, and few beyond 3 sigma."""
+    v = np.asarray(values)
+    assert 0.75 < np.std(v) < 1.3, np.std(v)
+    assert np.mean(np.abs(v) > 3) <= 0.02, np.sort(np.abs(v))[-5:]
+
+
+def test_each_cable_its_own_weight() -> None:
+    """Six cables of six weights (3% each), the platform's mass known: each cable's w
+    and each winch's offset identified from positions, their covariance honest."""
+    nom = fc.fast_model()
+    z: list[float] = []
+    for seed in range(24):
+        rng = np.random.default_rng(100 + seed)
+        truth = fc.Manipulator.from_dict(
+            general_config(nom, w=nom.w * (1 + rng.normal(0, 0.03, 6)))
+        )
+        offsets = rng.normal(0, 0.002, 6)
+        q = fc.DEFAULT_WORKSPACE.sample(80, rng)
+        lengths = nom.ik(q, "catenary").lengths
+        measured = truth.fk(lengths + offsets, "catenary", guess=q).poses[:, :3]
+        measured = measured + rng.normal(0, NOISE_M, measured.shape)
+        cal = calibrate(nom, lengths, measured, ["w_per_cable", "length_offsets"])
+        assert cal.unidentifiable == [] and np.asarray(cal.estimates["w_per_cable"]).shape == (6,)
+        z += list((cal.estimates["w_per_cable"] - truth.w) / cal.std["w_per_cable"])
+        z += list((cal.estimates["length_offsets"] - offsets) / cal.std["length_offsets"])
+    z_scores_are_standard(z)
+    with pytest.raises(ValueError, match="w_per_cable"):
+        calibrate(nom, lengths, measured, ["w", "w_per_cable"])
+
+
+def test_attachments_from_full_poses() -> None:
+    """The platform's cable points (2 mm each) and the offsets from measured full
+    poses (0.1 mm, 0.2 mrad: one noise level through the 0.5 m orientation scale)."""
+    nom = fc.fast_model()
+    z: list[float] = []
+    for seed in range(12):
+        rng = np.random.default_rng(200 + seed)
+        truth = fc.Manipulator.from_dict(
+            general_config(nom, attachments=nom.attachments + rng.normal(0, 0.002, (6, 3)))
+        )
+        offsets = rng.normal(0, 0.002, 6)
+        q = fc.DEFAULT_WORKSPACE.sample(80, rng)
+        lengths = nom.ik(q, "catenary").lengths
+        measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()
+        measured[:, :3] += rng.normal(0, NOISE_M, (80, 3))
+        measured[:, 3:] += rng.normal(0, 2 * NOISE_M, (80, 3))
+        cal = calibrate(
+            nom, lengths, measured, ["attachments", "length_offsets"], orientation_scale_m=0.5
+        )
+        assert cal.unidentifiable == [] and bool(np.all(cal.identifiable["attachments"]))
+        z += list(
+            ((cal.estimates["attachments"] - truth.attachments) / cal.std["attachments"]).ravel()
+        )
+    z_scores_are_standard(z)

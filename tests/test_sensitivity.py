@@ -143,7 +143,7 @@ def test_the_command_writes_its_report(tmp_path) -> None:
     argv = ["sensitivity", "--poses", "12", "--samples", "3", "-o", str(out), "--quiet"]
     assert main(argv) == 0
     res = json.loads((out / "results.json").read_text())
-    assert set(res["first_order"]) == set(fc.calibration.PARAMETERS)
+    assert set(res["first_order"]) == set(fc.uncertainty.PARAMETERS)
     assert set(res["monte_carlo"]) == {"exact", "compensated"}
     assert (out / "sensitivity.png").stat().st_size > 10_000
     assert "| anchors | 5 mm |" in (out / "report.md").read_text()

@@ -17,7 +17,8 @@ of the scaled Jacobian and the combinations of parameters the data cannot
 separate (its near-null right singular vectors).
 
 Parameter names: ``"mass"`` (kg), ``"w"`` (N/m) and ``"ea"`` (N) for every
-cable at once, ``"anchors"`` (3 per cable, m), ``"attachments"`` (3 per
+cable at once, ``"w_per_cable"`` and ``"ea_per_cable"`` one per cable,
+``"anchors"`` (3 per cable, m), ``"attachments"`` (3 per
 cable, m), ``"length_offsets"`` (1 per cable, m: the true unstrained length
 is the commanded one plus the offset).
 """
@@ -55,6 +56,8 @@ PARAMETERS = {
     "mass": "kg",
     "w": "N/m",
     "ea": "N",
+    "w_per_cable": "N/m",
+    "ea_per_cable": "N",
     "anchors": "m",
     "attachments": "m",
     "length_offsets": "m",
@@ -162,11 +165,16 @@ def _layout(robot: Manipulator, params: Sequence[str]) -> list[tuple[str, int, t
         "mass": (),
         "w": (),
         "ea": (),
+        "w_per_cable": (m,),
+        "ea_per_cable": (m,),
         "anchors": (m, 3),
         "attachments": (m, 3),
         "length_offsets": (m,),
     }
     out = []
+    for a, b in (("w", "w_per_cable"), ("ea", "ea_per_cable")):
+        if a in params and b in params:
+            raise invalid("params", b, f"cannot be fitted together with {a!r}")
     for p in params:
         if p not in shapes:
             raise invalid("params", p, f"must be among {sorted(shapes)}")
@@ -260,8 +268,14 @@ def calibrate(
     # positive, and one the data hardly see, such as EA where the stretch is
     # the noise, stops short of an inextensible cable), 1 cm of a point or a
     # length.
-    positive = ("mass", "w", "ea")
-    nominal: dict[str, Any] = {"mass": robot.mass, "w": robot.w, "ea": robot.ea}
+    positive = ("mass", "w", "ea", "w_per_cable", "ea_per_cable")
+    nominal: dict[str, Any] = {
+        "mass": robot.mass,
+        "w": robot.w,
+        "ea": robot.ea,
+        "w_per_cable": robot.w,
+        "ea_per_cable": robot.ea,
+    }
     unit = 0.01
     guess = np.array(meas if full else np.hstack([meas, np.zeros((n, 3))]))
     if not full:
@@ -276,7 +290,8 @@ def calibrate(
             v = u[at : at + size] * unit
             at += size
             if name in positive:
-                out[name] = nominal[name] * float(np.exp(SPAN * np.tanh(v[0] / SPAN)))
+                factor = np.exp(SPAN * np.tanh(v / SPAN))
+                out[name] = nominal[name] * (float(factor[0]) if size == 1 else factor)
             else:
                 out[name] = v.reshape(shape)
         return out
@@ -287,8 +302,8 @@ def calibrate(
             general_config(
                 robot,
                 mass=d.get("mass"),
-                w=d.get("w"),
-                ea=d.get("ea"),
+                w=d.get("w", d.get("w_per_cable")),
+                ea=d.get("ea", d.get("ea_per_cable")),
                 anchors=robot.towers + d["anchors"] if "anchors" in d else None,
                 attachments=robot.attachments + d["attachments"] if "attachments" in d else None,
             )
@@ -360,8 +375,9 @@ def calibrate(
     at = 0
     for name, size, _ in layout:
         if name in positive:
-            x = u_hat[at] * unit / SPAN
-            slopes.append(np.full(size, unit * float(np.mean(d[name])) * (1.0 - np.tanh(x) ** 2)))
+            x = u_hat[at : at + size] * unit / SPAN
+            value = np.broadcast_to(d[name], (size,)) if size > 1 else float(np.mean(d[name]))
+            slopes.append(unit * value * (1.0 - np.tanh(x) ** 2))
         else:
             slopes.append(np.full(size, unit))
         at += size
@@ -375,7 +391,7 @@ def calibrate(
     at = 0
     for name, size, shape in layout:
         if name in positive:
-            estimates[name] = float(np.mean(d[name]))
+            estimates[name] = float(np.mean(d[name])) if size == 1 else np.asarray(d[name])
         else:
             estimates[name] = base[name] + d[name]
         s_ = sd[at : at + size]

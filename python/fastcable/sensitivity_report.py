@@ -25,10 +25,16 @@ import numpy.typing as npt
 
 from fastcable._core import __version__
 from fastcable._extras import require
-from fastcable.calibration import PARAMETERS
 from fastcable.compensation import fit_least_squares
 from fastcable.manipulator import Manipulator
-from fastcable.uncertainty import UNCERTAINTY, MonteCarlo, Sensitivity, monte_carlo, sensitivity
+from fastcable.uncertainty import (
+    PARAMETERS,
+    UNCERTAINTY,
+    MonteCarlo,
+    Sensitivity,
+    monte_carlo,
+    sensitivity,
+)
 from fastcable.workspace import workspace_from_config
 
 __all__ = ["SensitivityReport", "write_sensitivity_report"]
@@ -93,7 +99,7 @@ def write_sensitivity_report(
     workspace = workspace_from_config(robot.config.get("workspace"))
     q = workspace.sample(poses, rng)
     say(f"first-order sensitivity ({poses} poses)")
-    sens = sensitivity(kin, q, tuple(PARAMETERS), uncertainty=table)
+    sens = sensitivity(kin, q, PARAMETERS, uncertainty=table)
     say("compensation polynomial (least squares on the nominal model)")
     fit = fit_least_squares(kin, workspace.sample(poses, rng))
     say(f"Monte Carlo ({samples} samples of {poses} poses)")

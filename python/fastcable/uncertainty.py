@@ -32,7 +32,6 @@ import numpy.typing as npt
 
 from fastcable._arrays import CableName, as_float_array, invalid
 from fastcable.calibration import (
-    PARAMETERS,
     _labels,
     _layout,
     _orientation_residual,
@@ -42,6 +41,7 @@ from fastcable.compensation import Correction, commanded_lengths
 from fastcable.manipulator import Manipulator
 
 __all__ = [
+    "PARAMETERS",
     "UNCERTAINTY",
     "MonteCarlo",
     "Sensitivity",
@@ -65,6 +65,10 @@ UNCERTAINTY: dict[str, float] = {
 
 #: The relative parameters (their uncertainty is a fraction of the value).
 RELATIVE = ("mass", "w", "ea")
+
+#: The parameters these studies know: those of :mod:`fastcable.calibration`
+#: with w and EA of every cable at once.
+PARAMETERS: tuple[str, ...] = tuple(UNCERTAINTY)
 
 
 def perturbed(robot: Manipulator, changes: Mapping[str, Any]) -> tuple[Manipulator, Float]:
@@ -210,7 +214,7 @@ def _uncertainty_of(
 def sensitivity(
     robot: Manipulator,
     poses: npt.ArrayLike,
-    params: Sequence[str] = tuple(PARAMETERS),
+    params: Sequence[str] = PARAMETERS,
     *,
     cable: CableName = "catenary",
     uncertainty: Mapping[str, float] | None = None,
@@ -229,7 +233,7 @@ def sensitivity(
     poses : array_like, (n, 6)
         Target poses (m, rad).
     params : sequence of str
-        Names among :data:`fastcable.calibration.PARAMETERS`.
+        Names among :data:`PARAMETERS`.
     cable : {"catenary", "line"}
     uncertainty : mapping of str to float, optional
         Standard uncertainty per parameter name (default :data:`UNCERTAINTY`).
