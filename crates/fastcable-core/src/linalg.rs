@@ -120,17 +120,16 @@ pub(crate) fn eliminate6(
         work[r * width + m] = rhs[r];
     }
     let size = work
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| k % width != m)
-        .fold(0.0f64, |a, (_, v)| a.max(v.abs()));
+        .chunks_exact(width)
+        .flat_map(|row| &row[..m])
+        .fold(0.0f64, |a, v| a.max(v.abs()));
     basis.clear();
     for r in 0..6 {
         // The largest remaining entry, in the rows from r and the columns
         // not yet basic (those rows' entries in basic columns are zero).
         let mut best = (0.0, r, 0);
-        for i in r..6 {
-            for (j, v) in work[i * width..i * width + m].iter().enumerate() {
+        for (i, row) in work.chunks_exact(width).enumerate().skip(r) {
+            for (j, v) in row[..m].iter().enumerate() {
                 if v.abs() > best.0 {
                     best = (v.abs(), i, j);
                 }
@@ -141,21 +140,20 @@ pub(crate) fn eliminate6(
             return Err(CableError::Singular { what });
         }
         if i != r {
-            for k in 0..width {
-                work.swap(r * width + k, i * width + k);
-            }
+            let (upper, lower) = work.split_at_mut(i * width);
+            upper[r * width..(r + 1) * width].swap_with_slice(&mut lower[..width]);
         }
-        let pivot = work[r * width + j];
-        for k in 0..width {
-            work[r * width + k] /= pivot;
+        let (before, rest) = work.split_at_mut(r * width);
+        let (pivot_row, after) = rest.split_at_mut(width);
+        let pivot = pivot_row[j];
+        for v in pivot_row.iter_mut() {
+            *v /= pivot;
         }
-        for i in 0..6 {
-            if i != r {
-                let f = work[i * width + j];
-                if f != 0.0 {
-                    for k in 0..width {
-                        work[i * width + k] -= f * work[r * width + k];
-                    }
+        for row in before.chunks_exact_mut(width).chain(after.chunks_exact_mut(width)) {
+            let f = row[j];
+            if f != 0.0 {
+                for (a, b) in row.iter_mut().zip(pivot_row.iter()) {
+                    *a -= f * b;
                 }
             }
         }

@@ -198,7 +198,14 @@ fn slp(
                 lp.unit[i] = trust_scale * cap;
                 lp.trust[i] = trust_scale * lp.radius[i].min(cap);
             }
-            match step_lp(cables, floor, lp, iterations > 1) {
+            // Without the floor rows first: they bind only where the
+            // margin sinks below a floor minus t_min, which the answer
+            // then shows.
+            let mut outcome = step_lp(cables, floor, lp, iterations > 1, false);
+            if matches!(outcome, LpOutcome::Optimal(_)) && !above_floor(floor, lp, m) {
+                outcome = step_lp(cables, floor, lp, false, true);
+            }
+            match outcome {
                 LpOutcome::Optimal(_) => {
                     solved = true;
                     break;
@@ -241,18 +248,36 @@ fn slp(
 }
 
 /// The step's linear program in (z, s), z the free length steps over their
-/// trust regions' caps (units of one scale, whatever the radii): each cable's lower and upper limits, its floor and its trust
+/// trust regions' caps (units of one scale, whatever the radii): each
+/// cable's lower and upper limits, its floor (`with_floor`) and its trust
 /// region as rows g . (z, s) <= h, from the elimination in `lp.work`;
-/// `warm`: from the last step's optimal basis (the same rows).
-fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data::LpData, warm: bool) -> LpOutcome {
+/// `warm`: from the last step's optimal basis (where still feasible).
+///
+/// Rows that cannot bind are left out: every cable's step lies within its
+/// trust radius, so no s beyond `reach`, the least of the lowest tensions'
+/// reach above their t_min, is feasible, and an end's upper row whose
+/// tension cannot come within `reach` of t_max inside the radius holds at
+/// every feasible point.
+fn step_lp(
+    cables: &[crate::model::CableSpec],
+    floor: f64,
+    lp: &mut crate::data::LpData,
+    warm: bool,
+    with_floor: bool,
+) -> LpOutcome {
     let m = cables.len();
     let k = m - 6;
     let n = k + 1;
     affine_unknowns(lp, m);
     lp.g.clear();
     lp.h.clear();
+    let reach = cables.iter().enumerate().fold(f64::INFINITY, |r, (i, spec)| {
+        let [low, dlow, ..] = lp.tensions[i];
+        r.min(low - spec.tension_min + dlow.abs() * lp.trust[i])
+    });
     for (i, spec) in cables.iter().enumerate() {
         let [low, dlow, ta, dta, tb, dtb] = lp.tensions[i];
+        let trust = lp.trust[i];
         let (row, e) = (&lp.coef[i * n..i * n + k], lp.coef[i * n + k]);
         let mut push = |scale: f64, s_coef: f64, bound: f64| {
             lp.g.extend(row.iter().map(|c| scale * c));
@@ -261,20 +286,36 @@ fn step_lp(cables: &[crate::model::CableSpec], floor: f64, lp: &mut crate::data:
         };
         // low + dlow d >= t_min + s, and >= the floor
         push(-dlow, 1.0, low - spec.tension_min);
-        push(-dlow, 0.0, low - floor);
+        if with_floor {
+            push(-dlow, 0.0, low - floor);
+        }
         // both ends' tensions + their rates d <= t_max - s (their larger is
         // the highest, where it switches ends not smooth)
-        if spec.tension_max.is_finite() {
-            push(dta, 1.0, spec.tension_max - ta);
-            push(dtb, 1.0, spec.tension_max - tb);
+        for (t, dt) in [(ta, dta), (tb, dtb)] {
+            if spec.tension_max - t - dt.abs() * trust < reach {
+                push(dt, 1.0, spec.tension_max - t);
+            }
         }
         // |d| <= trust
-        push(1.0, 0.0, lp.trust[i]);
-        push(-1.0, 0.0, lp.trust[i]);
+        push(1.0, 0.0, trust);
+        push(-1.0, 0.0, trust);
     }
     lp.c.clear();
     lp.c.resize(n, 0.0);
     lp.c[k] = 1.0;
     let p = lp.h.len();
     maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, warm)
+}
+
+/// Whether the step LP's solution keeps every cable's lowest tension at its
+/// floor or above (to rounding).
+fn above_floor(floor: f64, lp: &crate::data::LpData, m: usize) -> bool {
+    let k = m - 6;
+    let n = k + 1;
+    (0..m).all(|i| {
+        let row = &lp.coef[i * n..(i + 1) * n];
+        let d = row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>();
+        let [low, dlow, ..] = lp.tensions[i];
+        low + dlow * d >= floor * (1.0 - 1e-9)
+    })
 }
