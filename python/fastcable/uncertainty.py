@@ -118,6 +118,14 @@ def perturbed(robot: Manipulator, changes: Mapping[str, Any]) -> tuple[Manipulat
     return model, offsets
 
 
+def _target_poses(poses: npt.ArrayLike) -> Float:
+    """``poses`` as an (n, 6) float array; ValueError naming them otherwise."""
+    q: Float = np.atleast_2d(as_float_array(poses, "poses"))
+    if q.ndim != 2 or q.shape[1] != 6:
+        raise invalid("poses", q.shape, "must have shape (n, 6)")
+    return q
+
+
 def _reached(
     robot: Manipulator, changes: Mapping[str, Any], lengths: Float, poses: Float, cable: CableName
 ) -> Float:
@@ -247,9 +255,7 @@ def sensitivity(
     ValueError
         For unknown parameters, bad poses or uncertainties.
     """
-    q = np.atleast_2d(as_float_array(poses, "poses"))
-    if q.ndim != 2 or q.shape[1] != 6:
-        raise invalid("poses", q.shape, "must have shape (n, 6)")
+    q = _target_poses(poses)
     layout = _layout(robot, params)
     labels = _labels(layout)
     u = _uncertainty_of(robot, layout, UNCERTAINTY if uncertainty is None else uncertainty)
@@ -359,9 +365,7 @@ def monte_carlo(
     ValueError
         For bad poses, a non-positive sample count or bad uncertainties.
     """
-    q = np.atleast_2d(as_float_array(poses, "poses"))
-    if q.ndim != 2 or q.shape[1] != 6:
-        raise invalid("poses", q.shape, "must have shape (n, 6)")
+    q = _target_poses(poses)
     if not (isinstance(samples, int) and samples >= 1):
         raise invalid("samples", samples, "must be an integer >= 1")
     table = dict(UNCERTAINTY if uncertainty is None else uncertainty)
