@@ -319,29 +319,35 @@ def error_norms(errors: npt.ArrayLike, poses: npt.ArrayLike) -> tuple[Float, Flo
 class FitProblem:
     """The fit of eqs. 29-30 on a set of workspace poses, in scaled search coordinates.
 
-    The search coordinates ``u`` (7,) are those of the fit set's features
-    whitened: with ``A`` the (6n, 7) matrix of eq. 34's terms per unit
-    coefficient over the fit set's cables and ``A = U S V^T``, the
-    coefficients are ``c = V diag(sqrt(6n) / S) u * 1e-3``, so that ``u``
-    moves the fit set's cable lengths by ``|u|`` mm RMS along orthogonal
-    directions. Only the line model's L, h, H enter this scaling (no FK, no
-    error), so it favours no answer; it only undoes the near-collinearity of
-    L^2, L, h^2, h, H^2, H and 1 over the workspace.
+    The search coordinates ``u`` (k,) are those of the fit set's features
+    whitened: with ``A`` the (6n, k) matrix of the correction's terms per
+    unit coefficient over the fit set's cables (k = 7 for eq. 34, 10 for
+    :class:`Quadratic`) and ``A = U S V^T``, the coefficients are
+    ``c = V diag(sqrt(6n) / S) u * 1e-3``, so that ``u`` moves the fit set's
+    cable lengths by ``|u|`` mm RMS along orthogonal directions. Only the
+    line model's L, h, H enter this scaling (no FK, no error), so it favours
+    no answer; it only undoes the near-collinearity of the terms (L^2, L,
+    h^2, h, H^2, H and 1 for eq. 34) over the workspace.
 
     Parameters
     ----------
     robot : Manipulator
     poses : array_like, (n, 6)
         Fit poses (m, rad).
+    scaling : {"whitened", "diagonal"}
+    correction : {"paper", "quadratic"}
+        Eq. 34's seven terms or the full quadratic's ten.
 
     Attributes
     ----------
     poses : (n, 6) ndarray
     lengths : (n, m) ndarray
         The line model's lengths (m).
-    features : (n, 6, 7) ndarray
-        eq. 34's terms per unit coefficient (m).
-    transform : (7, 7) ndarray
+    correction : type
+        :class:`Polynomial` or :class:`Quadratic`.
+    features : (n, m, k) ndarray
+        The correction's terms per unit coefficient (m).
+    transform : (k, k) ndarray
         ``c = transform @ u``.
     evaluations : int
         Poses evaluated through the catenary FK so far.
@@ -380,12 +386,12 @@ class FitProblem:
         self.evaluations = 0
 
     def coefficients(self, u: npt.ArrayLike) -> Float:
-        """Coefficients (..., 7) of search coordinates ``u`` (..., 7)."""
+        """Coefficients (..., k) of search coordinates ``u`` (..., k)."""
         out: Float = np.asarray(u, dtype=np.float64) @ self.transform.T
         return out
 
     def coordinates(self, c: npt.ArrayLike) -> Float:
-        """Search coordinates (..., 7) of coefficients ``c`` (..., 7)."""
+        """Search coordinates (..., k) of coefficients ``c`` (..., k)."""
         sol = np.linalg.solve(self.transform, np.asarray(c, dtype=np.float64).T)
         out: Float = np.asarray(sol.T, dtype=np.float64)
         return out
