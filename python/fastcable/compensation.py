@@ -16,6 +16,12 @@ Two fits are offered: :func:`fit_ga`, the paper's evolutionary search
 Gauss-Newton on the same pose objective. Both search in the same scaled
 coordinates (:class:`FitProblem`) and evaluate every candidate through the
 exact catenary FK, a whole batch of coefficient sets per Rust call.
+
+Eq. 29 fits position only, which leaves the orientation to whatever that
+fit gives it. :func:`fit_least_squares` also fits the full pose (the
+position error and the orientation error's rotation vector times a length
+per radian, ``objective="pose"``) and a richer correction, the full
+quadratic in (L, h, H) (:class:`Quadratic`, ``correction="quadratic"``).
 """
 
 from __future__ import annotations
