@@ -146,6 +146,15 @@ class Model:
         tolerance: float = 1e-12,
         raise_errors: bool = True,
     ) -> _F: ...
+    def parameter_jacobian(
+        self,
+        poses: _F,
+        lengths: _F,
+        cable: str,
+        *,
+        tolerance: float = 1e-12,
+        raise_errors: bool = True,
+    ) -> _F: ...
     @property
     def n_cables(self) -> int: ...
     @property

@@ -222,6 +222,55 @@ class WrenchFeasibility:
     worst: npt.NDArray[np.intp]
 
 
+@dataclass(frozen=True)
+class ParameterJacobian:
+    """How equilibrium poses move with the model's parameters: d pose / d parameter.
+
+    By implicit differentiation of the force balance at each pose (the
+    platform's stiffness against each parameter's wrench at fixed geometry),
+    the catenary's sag and stretch included. Rows of each array are d[x, y,
+    z, alpha, beta, gamma] (m, rad) per unit of the parameter; a leading
+    (n,) axis for several poses.
+
+    Attributes
+    ----------
+    mass : ndarray, (6,) or (n, 6)
+        Per kg of platform mass.
+    lengths, w, ea : ndarray, (6, m) or (n, 6, m)
+        Per metre of each cable's unstrained length, per N/m of its weight,
+        per N of its EA.
+    anchors, attachments : ndarray, (6, m, 3) or (n, 6, m, 3)
+        Per metre of each cable's anchor (inertial frame) and attachment
+        point (platform frame) along x, y, z.
+    matrix : ndarray, (6, 1 + 9 m) or (n, 6, 1 + 9 m)
+        All of them as columns: the mass, then per cable its length, w, EA,
+        anchor x, y, z and attachment x, y, z.
+    """
+
+    mass: Float
+    lengths: Float
+    w: Float
+    ea: Float
+    anchors: Float
+    attachments: Float
+    matrix: Float
+
+    @classmethod
+    def from_matrix(cls, matrix: Float, single: bool) -> ParameterJacobian:
+        """The named views of a (n, 6, 1 + 9 m) matrix."""
+        n = matrix.shape[0]
+        per = matrix[:, :, 1:].reshape(n, 6, -1, 9)
+        return cls(
+            mass=_out(matrix[:, :, 0], single),
+            lengths=_out(per[..., 0], single),
+            w=_out(per[..., 1], single),
+            ea=_out(per[..., 2], single),
+            anchors=_out(per[..., 3:6], single),
+            attachments=_out(per[..., 6:9], single),
+            matrix=_out(matrix, single),
+        )
+
+
 class Manipulator:
     """A cable-driven parallel robot with heavy elastic cables: m >= 6 cables, one platform.
 
@@ -650,6 +699,49 @@ class Manipulator:
                 "nij,njk->nik", k[:, :, 3:], np.linalg.inv(euler_rates_to_rotation(q))
             )
         return _out(k, single)
+
+    def parameter_jacobian(
+        self,
+        poses: npt.ArrayLike,
+        lengths: npt.ArrayLike,
+        cable: CableName = "catenary",
+        *,
+        on_error: OnError = "raise",
+        tolerance: float = 1e-12,
+    ) -> ParameterJacobian:
+        """How the equilibrium ``poses`` of ``lengths`` move with every parameter of the model.
+
+        Parameters
+        ----------
+        poses : array_like, (6,) or (n, 6)
+            Equilibrium poses (m, rad): :meth:`fk`'s answers for ``lengths``.
+            At other poses the rates are those of the pose FK's Newton
+            would move to, not of an answer.
+        lengths : array_like, (m,) or (n, m)
+            Unstrained lengths (m).
+        cable : {"catenary", "line"}
+            Cable model.
+        on_error : {"raise", "mask"}
+            Raise for the first failed row (``.row`` says which), or give
+            failed rows NaN.
+        tolerance : float
+            Relative tolerance of the cable equations.
+
+        Returns
+        -------
+        ParameterJacobian
+        """
+        q, single = as_rows6(poses, "poses")
+        lengths_2d, _ = as_rows(lengths, "lengths", self.n_cables)
+        tol, _ = check_options(tolerance, 60)
+        jac = self._core.parameter_jacobian(
+            q,
+            lengths_2d,
+            check_cable(cable),
+            tolerance=tol,
+            raise_errors=raise_errors(on_error),
+        )
+        return ParameterJacobian.from_matrix(jac.reshape(len(q), 6, -1), single)
 
     def wrench(
         self,

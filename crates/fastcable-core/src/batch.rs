@@ -21,6 +21,7 @@ use crate::ik::{ik_into, IkSolution};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
+use crate::sensitivity::{parameter_columns, pose_parameter_jacobian};
 use crate::stiffness::{net_wrench, stiffness};
 
 #[cfg(feature = "parallel")]
@@ -420,6 +421,37 @@ pub fn stiffness_batch(
             } else {
                 row.copy_from_slice(stiffness(model, kind, &poses[i], l, data, opts)?.as_flattened());
             }
+            Ok(Report::default())
+        },
+    ))
+}
+
+/// The parameter Jacobians of equilibrium poses (see [`crate::sensitivity`]):
+/// rows of 6 x (1 + 9 m) values at poses with lengths flat (n x m).
+///
+/// # Errors
+/// [`CableError::InvalidInput`] if `lengths` does not hold one row per pose.
+pub fn parameter_jacobian_batch(
+    model: &Manipulator,
+    kind: CableModel,
+    poses: &[Pose],
+    lengths: &[f64],
+    opts: &KinematicsOptions,
+) -> Result<Rows> {
+    let m = model.n_cables();
+    if length_rows(model, lengths)? != poses.len() {
+        return Err(CableError::InvalidInput {
+            name: "lengths",
+            value: (lengths.len() / m) as f64,
+            reason: "need one row of lengths per pose",
+        });
+    }
+    Ok(run_rows(
+        poses.len(),
+        6 * parameter_columns(m),
+        || Data::new(model),
+        |data, i, row| {
+            pose_parameter_jacobian(model, kind, &poses[i], &lengths[i * m..(i + 1) * m], data, opts, row)?;
             Ok(Report::default())
         },
     ))

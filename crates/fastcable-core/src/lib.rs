@@ -19,6 +19,7 @@
 //! * [`equilibrium`]: the force balance at a pose for fixed lengths;
 //! * [`ik`](mod@ik), [`fk`](mod@fk), [`stiffness`](mod@stiffness): inverse and forward
 //!   kinematics and the platform stiffness for either [`CableModel`];
+//! * [`sensitivity`]: the rate of an equilibrium pose in every model parameter;
 //! * [`batch`]: parallel batches with results independent of the thread count.
 //!
 //! SI units throughout (m, N, kg, s, rad). Nothing here panics on bad input:
@@ -42,6 +43,7 @@ pub mod model;
 pub mod options;
 pub mod pose;
 pub mod pulley;
+pub mod sensitivity;
 pub mod statics;
 pub mod stiffness;
 

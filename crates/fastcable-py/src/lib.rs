@@ -858,25 +858,64 @@ impl Model {
         raise_errors: bool,
     ) -> PyResult<Array2<'py>> {
         let kind = parse_model(cable)?;
-        let q = rows6(&poses, "poses")?;
         let model = &self.inner;
-        let l = rows_m(&lengths, "lengths", model.n_cables())?;
-        if q.len() * model.n_cables() != l.len() {
-            return Err(PyValueError::new_err(
-                "poses and lengths must have the same number of rows",
-            ));
-        }
+        let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
         let mut opts = options(tolerance, KinematicsOptions::default().max_iterations, "min_norm")?;
         opts.cable.tolerance = tolerance;
         let rows = py
             .detach(|| batch::stiffness_batch(model, kind, q, l, wrench, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        let cols = rows.width();
-        let (mut blocks, ..) = split_rows(py, &rows, &[cols], raise_errors)?;
-        blocks
-            .pop()
-            .ok_or_else(|| PyRuntimeError::new_err("stiffness rows have one block"))
+        one_block(py, &rows, raise_errors)
     }
+
+    /// Parameter Jacobians of equilibrium poses (n, 6) with their lengths
+    /// (n, m): (n, 6 (1 + 9 m)), each row d pose / d parameters row-major
+    /// (fastcable_core::sensitivity's layout). Failed rows raise
+    /// (row-numbered) or, without `raise_errors`, are NaN.
+    #[pyo3(signature = (poses, lengths, cable, *, tolerance = 1e-12, raise_errors = true))]
+    fn parameter_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        lengths: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+        raise_errors: bool,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
+        let mut opts = options(tolerance, KinematicsOptions::default().max_iterations, "min_norm")?;
+        opts.cable.tolerance = tolerance;
+        let rows = py
+            .detach(|| batch::parameter_jacobian_batch(model, kind, q, l, &opts))
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        one_block(py, &rows, raise_errors)
+    }
+}
+
+/// Poses (n, 6) and lengths (n, m) of as many rows.
+fn poses_with_lengths<'a>(
+    poses: &'a PyReadonlyArray2<'_, f64>,
+    lengths: &'a PyReadonlyArray2<'_, f64>,
+    m: usize,
+) -> PyResult<(&'a [Pose], &'a [f64])> {
+    let q = rows6(poses, "poses")?;
+    let l = rows_m(lengths, "lengths", m)?;
+    if q.len() * m != l.len() {
+        return Err(PyValueError::new_err(
+            "poses and lengths must have the same number of rows",
+        ));
+    }
+    Ok((q, l))
+}
+
+/// A batch's rows as one (n, width) array.
+fn one_block<'py>(py: Python<'py>, rows: &Rows, raise_errors: bool) -> PyResult<Array2<'py>> {
+    let (mut blocks, ..) = split_rows(py, rows, &[rows.width()], raise_errors)?;
+    blocks
+        .pop()
+        .ok_or_else(|| PyRuntimeError::new_err("a batch of one block"))
 }
 
 #[pymodule(name = "_core")]
