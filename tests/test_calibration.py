@@ -137,6 +137,16 @@ def test_cli_writes_a_model_file_that_loads(tmp_path, capsys) -> None:
         direct.estimates["length_offsets"],
         rtol=1e-12,
     )
+    # with the default uncertainties as the prior
+    from fastcable.uncertainty import UNCERTAINTY
+
+    assert cli.main([*argv, "--prior"]) == 0
+    robot = fc.Manipulator.from_toml(out)
+    posterior = calibrate(
+        nom, lengths, measured[:, :3], ["w", "ea", "length_offsets"], prior=UNCERTAINTY
+    )
+    np.testing.assert_allclose(robot.w, posterior.robot.w, rtol=1e-12)
+    assert robot.config["calibration"]["prior"] is True
     # rows that do not match
     np.savetxt(ppath, measured[:10, :3], delimiter=",")
     assert cli.main(argv) == 1
@@ -220,3 +230,97 @@ def test_attachments_from_full_poses() -> None:
             ((cal.estimates["attachments"] - truth.attachments) / cal.std["attachments"]).ravel()
         )
     z_scores_are_standard(z)
+
+
+def every_parameter_truth(nom, rng, n: int, full: bool):
+    """A truth with every parameter drawn from the prior (UNCERTAINTY), commanded
+    lengths of n workspace poses and their noisy measurements (0.1 mm, and 0.2 mrad
+    for full poses)."""
+    from fastcable.uncertainty import UNCERTAINTY as U
+
+    m = nom.n_cables
+    truth = fc.Manipulator.from_dict(
+        general_config(
+            nom,
+            mass=nom.mass * (1 + rng.normal(0, U["mass"])),
+            w=nom.w * (1 + rng.normal(0, U["w"])),
+            ea=nom.ea * (1 + rng.normal(0, U["ea"])),
+            anchors=nom.towers + rng.normal(0, U["anchors"], (m, 3)),
+            attachments=nom.attachments + rng.normal(0, U["attachments"], (m, 3)),
+        )
+    )
+    offsets = rng.normal(0, U["length_offsets"], m)
+    q = fc.DEFAULT_WORKSPACE.sample(n, rng)
+    lengths = nom.ik(q, "catenary").lengths
+    measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()
+    measured[:, :3] += rng.normal(0, NOISE_M, (n, 3))
+    measured[:, 3:] += rng.normal(0, 2 * NOISE_M, (n, 3))
+    truth_of = {
+        "mass": truth.mass,
+        "w": truth.w[0],
+        "ea": truth.ea[0],
+        "anchors": truth.towers,
+        "attachments": truth.attachments,
+        "length_offsets": offsets,
+    }
+    return truth, truth_of, offsets, lengths, measured if full else measured[:, :3]
+
+
+EVERY = ["mass", "w", "ea", "anchors", "attachments", "length_offsets"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("full", [False, True], ids=["positions", "full poses"])
+def test_every_parameter_at_once_over_100_trials(full: bool) -> None:
+    """Every parameter perturbed by realistic amounts at once (the survey's and the
+    catalogue's uncertainties, drawn from the prior the calibration is given), 80
+    measured poses a trial: over 100 seeded trials the errors of all 45 scalars, and
+    of those the data determine, are standard normal in units of the reported
+    standard deviations; held-out poses land at the noise level; and the paper's
+    polynomial fitted to the same measurements leaves far more."""
+    from fastcable.calibration import polynomial_from_measurements
+    from fastcable.uncertainty import UNCERTAINTY
+
+    nom = fc.fast_model()
+    z_all: list[float] = []
+    z_seen: list[float] = []
+    held, poly_err = [], []
+    for seed in range(100):
+        rng = np.random.default_rng(1000 + seed)
+        truth, truth_of, offsets, lengths, measured = every_parameter_truth(nom, rng, 80, full)
+        cal = calibrate(nom, lengths, measured, EVERY, prior=UNCERTAINTY, orientation_scale_m=0.5)
+        assert cal.residual_mm < 2 * np.sqrt(3) * NOISE_M * 1e3
+        for name in EVERY:
+            z = np.ravel((np.asarray(cal.estimates[name]) - truth_of[name]) / cal.std[name])
+            z_all += list(z)
+            z_seen += list(z[np.ravel(cal.identifiable[name])])
+        q2 = fc.DEFAULT_WORKSPACE.sample(40, rng)
+        c2 = nom.ik(q2, "catenary").lengths
+        true2 = truth.fk(c2 + offsets, "catenary", guess=q2).poses[:, :3]
+        pred2 = cal.robot.fk(c2 + cal.estimates["length_offsets"], "catenary", guess=q2)
+        held.append(np.sqrt(np.mean(np.sum((pred2.poses[:, :3] - true2) ** 2, axis=1))))
+        if seed % 10 == 0:
+            # side by side: each way's command for targets, judged by the truth
+            poly = polynomial_from_measurements(nom, lengths, measured)
+            line = nom.ik(q2, "line")
+            reached = truth.fk(
+                line.lengths + poly(line.span, line.height, line.H) + offsets,
+                "catenary",
+                guess=q2,
+            ).poses[:, :3]
+            poly_err.append(np.sqrt(np.mean(np.sum((reached - q2[:, :3]) ** 2, axis=1))))
+    assert len(z_all) == 100 * 45
+    # the prior alone would give standard z-scores too: the data must determine some
+    assert len(z_seen) >= 100 * (12 if full else 3)
+    z_scores_are_standard(z_all)
+    z_scores_are_standard(z_seen)
+    assert np.max(held) < NOISE_M * np.sqrt(3)
+    assert np.min(poly_err) > 10 * np.max(held)
+
+
+def test_a_prior_needs_every_fitted_parameter() -> None:
+    nom, _, _, lengths, measured, _ = synthetic(0, n=20, anchor_sd=0.0)
+    with pytest.raises(ValueError, match="prior"):
+        calibrate(nom, lengths, measured[:, :3], ["w", "length_offsets"], prior={"w": 0.02})
+    with pytest.raises(ValueError, match="prior"):
+        calibrate(nom, lengths, measured[:, :3], ["w"], prior={"w": -1.0})

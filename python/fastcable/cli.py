@@ -279,8 +279,24 @@ def build_parser() -> argparse.ArgumentParser:
         "--params",
         nargs="+",
         default=["w", "ea", "length_offsets"],
-        choices=("mass", "w", "ea", "anchors", "attachments", "length_offsets"),
+        choices=(
+            "mass",
+            "w",
+            "ea",
+            "w_per_cable",
+            "ea_per_cable",
+            "anchors",
+            "attachments",
+            "length_offsets",
+        ),
         help="parameters to fit (default: w ea length_offsets)",
+    )
+    cal.add_argument(
+        "--prior",
+        action="store_true",
+        help="weigh the fit against the default uncertainties of fastcable.uncertainty "
+        "(mass 1%%, w 2%%, EA 5%%, anchors 5 mm, attachments 2 mm, offsets 2 mm): the "
+        "posterior's estimate and covariance, honest where the data see little",
     )
     cal.add_argument(
         "-o",
@@ -389,16 +405,18 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     import tomli_w
 
     from fastcable.calibration import PARAMETERS, calibrate, general_config
+    from fastcable.uncertainty import UNCERTAINTY
 
     robot = _robot(args)
     lengths = _read_table(args.lengths, (robot.n_cables,))
     poses = _read_table(args.poses, (3, 6))
     if len(poses) != len(lengths):
         raise ValueError(f"{args.poses}: {len(poses)} rows for {len(lengths)} rows of lengths")
-    cal = calibrate(robot, lengths, poses, args.params)
+    cal = calibrate(robot, lengths, poses, args.params, prior=UNCERTAINTY if args.prior else None)
     cfg = general_config(cal.robot)
     cfg["calibration"] = {
         "parameters": list(args.params),
+        "prior": bool(args.prior),
         "length_offsets_m": [float(v) for v in np.ravel(cal.estimates.get("length_offsets", []))],
         "residual_mm": cal.residual_mm,
         "measurements": len(poses),

@@ -83,7 +83,7 @@ _ALLOWED: dict[str, set[str]] = {
     "workspace": {"radius_m", "bottom_m", "crown_radius_m", "thickness_m", "tilt_deg", "center_m"},
     # Written by `fastcable calibrate` (what it fitted, the winches' length
     # offsets to add to commanded lengths), not read by the model.
-    "calibration": {"parameters", "length_offsets_m", "residual_mm", "measurements"},
+    "calibration": {"parameters", "length_offsets_m", "residual_mm", "measurements", "prior"},
 }
 #: Geometry beyond 1000 km is no cable robot (and its forces leave floating point).
 MAX_COORDINATE_M = 1e6
