@@ -65,15 +65,19 @@ def test_first_order_error_is_the_implicit_derivative_of_an_independent_ik() -> 
         check(q, want, sens.jacobian[0, :, sens.labels.index(f"length_offsets[{i}]")], "offset")
 
 
+#: The reference's own error: its central differences of a smooth IK (relative
+#: steps near 1e-5) and the scipy solves' tolerance.
+RTOL = 1e-7
+
+
 def check(q: np.ndarray, euler_rate: np.ndarray, got: np.ndarray, label: str) -> None:
     """``got`` (position, rotation vector per unit) against a pose derivative in Euler
-    angles; 2e-4 relative: the sensitivity's central differences over 1% of mass, w and EA
-    leave an error of about their square."""
-    np.testing.assert_allclose(got[:3], euler_rate[:3], rtol=2e-4, atol=1e-9, err_msg=label)
+    angles, to :data:`RTOL`."""
+    np.testing.assert_allclose(got[:3], euler_rate[:3], rtol=RTOL, atol=1e-9, err_msg=label)
     h = 1e-6
     r = [Rotation.from_euler("ZYX", (q + s * h * euler_rate)[5:2:-1]) for s in (1, -1)]
     rotvec = (r[1].inv() * r[0]).as_rotvec() / (2 * h)
-    np.testing.assert_allclose(got[3:], rotvec, rtol=2e-4, atol=1e-9, err_msg=label)
+    np.testing.assert_allclose(got[3:], rotvec, rtol=RTOL, atol=1e-9, err_msg=label)
 
 
 def test_monte_carlo_spread_is_the_first_order_propagation() -> None:

@@ -551,26 +551,8 @@ class _Problem:
         if np.any(ok):
             jac = model.parameter_jacobian(q[ok], lens[ok], self.cable, on_error="mask")
             mat[ok] = np.nan_to_num(jac.matrix)
-        per = mat[:, :, 1:].reshape(n, 6, -1, 9)
-        cols = []
-        for name, size, _ in self.layout:
-            if name == "mass":
-                cols.append(mat[:, :, :1])
-            elif name in ("w", "ea"):
-                # one factor on every cable's value: each moves by its
-                # share (value over the mean, the slope's value)
-                v = model.w if name == "w" else model.ea
-                block = per[:, :, :, 1 if name == "w" else 2] * (v / np.mean(v))
-                cols.append(block.sum(axis=2, keepdims=True))
-            elif name in ("w_per_cable", "ea_per_cable"):
-                cols.append(per[:, :, :, 1 if name == "w_per_cable" else 2])
-            elif name == "length_offsets":
-                cols.append(per[:, :, :, 0])
-            else:
-                block = per[:, :, :, 3:6] if name == "anchors" else per[:, :, :, 6:9]
-                cols.append(block.reshape(n, 6, size))
         # d pose / d value of each unknown, times d value / d u
-        dq = np.concatenate(cols, axis=2) * self.slopes(u)[None, None, :]
+        dq = parameter_columns(mat, self.layout, model) * self.slopes(u)[None, None, :]
         rows = [dq[:, :3, :] * self.wts[:, None, None]]
         if self.full:
             rows.append(
@@ -588,6 +570,35 @@ def _orientation_residual(reached: Float, target: Float) -> Float:
     ra = Rotation.from_euler("ZYX", reached[:, 5:2:-1])
     rb = Rotation.from_euler("ZYX", target[:, 5:2:-1])
     out: Float = (rb.inv() * ra).as_rotvec()
+    return out
+
+
+def parameter_columns(
+    matrix: Float, layout: list[tuple[str, int, tuple[int, ...]]], model: Manipulator
+) -> Float:
+    """The columns of named parameters, (n, 6, k), from the core's parameter
+    Jacobian ``matrix`` (n, 6, 1 + 9 m) (:class:`fastcable.ParameterJacobian`'s
+    layout): d pose per unit of each scalar (kg, N/m, N, m). A global ``"w"``
+    or ``"ea"`` is one factor on every cable's value, so per unit of their
+    mean each cable's moves by its value over the mean."""
+    n = matrix.shape[0]
+    per = matrix[:, :, 1:].reshape(n, 6, -1, 9)
+    cols = []
+    for name, size, _ in layout:
+        if name == "mass":
+            cols.append(matrix[:, :, :1])
+        elif name in ("w", "ea"):
+            v = model.w if name == "w" else model.ea
+            block = per[:, :, :, 1 if name == "w" else 2] * (v / np.mean(v))
+            cols.append(block.sum(axis=2, keepdims=True))
+        elif name in ("w_per_cable", "ea_per_cable"):
+            cols.append(per[:, :, :, 1 if name == "w_per_cable" else 2])
+        elif name == "length_offsets":
+            cols.append(per[:, :, :, 0])
+        else:
+            block = per[:, :, :, 3:6] if name == "anchors" else per[:, :, :, 6:9]
+            cols.append(block.reshape(n, 6, size))
+    out: Float = np.concatenate(cols, axis=2)
     return out
 
 

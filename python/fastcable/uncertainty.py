@@ -7,9 +7,9 @@ catenary FK of the real robot at those lengths (plus each winch's length
 offset). Two views of that error over a workspace:
 
 * :func:`sensitivity`, first order: the derivative of the reached pose
-  with respect to every scalar parameter (central differences, each a
-  batched FK of every pose), and the pose error one standard uncertainty
-  of each parameter causes;
+  with respect to every scalar parameter (the core's implicit derivative
+  of the equilibrium, one batched call), and the pose error one standard
+  uncertainty of each parameter causes;
 * :func:`monte_carlo`, the distribution: seeded samples of all parameters
   at once from independent normal distributions, the pose error of each
   sample's robot over the workspace, for the exact model's commands and for
@@ -34,8 +34,10 @@ from fastcable._arrays import CableName, as_float_array, invalid
 from fastcable.calibration import (
     _labels,
     _layout,
+    _orientation_rate,
     _orientation_residual,
     general_config,
+    parameter_columns,
 )
 from fastcable.compensation import Correction, commanded_lengths
 from fastcable.manipulator import Manipulator
@@ -126,34 +128,10 @@ def _target_poses(poses: npt.ArrayLike) -> Float:
     return q
 
 
-def _reached(
-    robot: Manipulator, changes: Mapping[str, Any], lengths: Float, poses: Float, cable: CableName
-) -> Float:
-    """The poses (n, 6) ``robot`` with ``changes`` reaches at commanded ``lengths``."""
-    model, offsets = perturbed(robot, changes)
-    fk = model.fk(lengths + offsets, cable, guess=poses, on_error="mask")
-    out: Float = np.atleast_2d(fk.poses)
-    return out
-
-
 def _pose_difference(reached: Float, target: Float) -> Float:
     """Position (m) and rotation vector (rad) of ``reached`` from ``target``, (n, 6)."""
     out: Float = np.hstack([reached[:, :3] - target[:, :3], _orientation_residual(reached, target)])
     return out
-
-
-def _unit_changes(robot: Manipulator, name: str, index: int, size: float) -> dict[str, Any]:
-    """The change of one scalar parameter by ``size`` (relative or m)."""
-    m = robot.n_cables
-    if name in RELATIVE:
-        return {name: size}
-    if name == "length_offsets":
-        v = np.zeros(m)
-        v[index] = size
-        return {name: v}
-    p = np.zeros((m, 3))
-    p.flat[index] = size
-    return {name: p}
 
 
 @dataclass(frozen=True)
@@ -230,9 +208,9 @@ def sensitivity(
     """First-order pose error of ``robot``'s parameters at ``poses``.
 
     The commands are the nominal model's exact IK of the poses (with cable
-    model ``cable``); each scalar parameter is moved by +-1% (mass, w, EA)
-    or +-1 mm (points, lengths) and the robot's FK of those commands taken
-    from the poses, one batched call per side.
+    model ``cable``); the derivative of FK's answer for them in every
+    parameter is the core's (:meth:`Manipulator.parameter_jacobian`), one
+    batched call.
 
     Parameters
     ----------
@@ -260,16 +238,12 @@ def sensitivity(
     labels = _labels(layout)
     u = _uncertainty_of(robot, layout, UNCERTAINTY if uncertainty is None else uncertainty)
     lengths = robot.ik(q, cable).lengths
-    nominal = {"mass": robot.mass, "w": float(np.mean(robot.w)), "ea": float(np.mean(robot.ea))}
-    cols = []
-    for name, size, _ in layout:
-        h = 0.01 if name in RELATIVE else 1e-3
-        unit = h * nominal[name] if name in RELATIVE else h
-        for i in range(size):
-            plus = _reached(robot, _unit_changes(robot, name, i, h), lengths, q, cable)
-            minus = _reached(robot, _unit_changes(robot, name, i, -h), lengths, q, cable)
-            cols.append(_pose_difference(plus, minus) / (2.0 * unit))
-    jac = np.stack(cols, axis=2)
+    # the nominal robot reaches the targets: its parameter Jacobian there,
+    # the angles' rates turned into the rotation vector's
+    dq = parameter_columns(robot.parameter_jacobian(q, lengths, cable).matrix, layout, robot)
+    jac = np.concatenate(
+        [dq[:, :3, :], np.einsum("nij,njk->nik", _orientation_rate(q, q), dq[:, 3:, :])], axis=1
+    )
     scaled = jac * u
     return Sensitivity(
         labels=labels,
