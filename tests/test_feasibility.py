@@ -117,9 +117,9 @@ def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
 
 
 #: Poses whose catenary margin of eight cables does not converge (status 2):
-#: at most this share of the boundary samples below (measured: 8 and 10 in
-#: 10^4, nearly all of them poses far outside, a cable near slack).
-UNCONVERGED_SHARE = 2e-3
+#: at most this share of the boundary samples below (measured: 4 in 10^4 with
+#: fixed anchors and 4 over pulleys, poses far outside with a cable near slack).
+UNCONVERGED_SHARE = 1e-3
 
 
 @pytest.mark.parametrize(

@@ -16,8 +16,11 @@
 //! and solves the linear program in the m - 6 others and s, bounded by a
 //! trust region. The optimum of such a problem is a vertex (as many active
 //! constraints as unknowns), where the steps are Newton's on the active
-//! constraints and converge quadratically. It starts from the line model's
-//! optimal distribution.
+//! constraints and converge quadratically. Where it is not (fewer active
+//! constraints: each program's optimum is a face), the margin settles while
+//! the lengths it does not depend on keep moving; once the margin has, the
+//! last steps hold those lengths and close the cables on the equilibrium.
+//! It starts from the line model's optimal distribution.
 //!
 //! The floor (1e-3 of the platform's weight over m, the catenary IK's) keeps
 //! every cable taut: a pose whose cables cannot all be held taut has margin
@@ -99,6 +102,12 @@ fn slp(
     // that), one that reaches the radius doubles it, within the caps.
     data.lp.radius.fill(f64::INFINITY);
     data.lp.last.fill(0.0);
+    // The last two steps' predicted margins, the margin's tolerance (the
+    // tension a length error at the length tolerance makes), and whether
+    // the margin has settled and the steps only close the cables.
+    let mut predicted = [f64::NAN; 2];
+    let margin_tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
+    let mut polishing = false;
     loop {
         let (s, lp) = (&mut data.ik, &mut data.lp);
         let mut residual = wrench;
@@ -143,7 +152,24 @@ fn slp(
             s.columns[i] = s.maps[i] * rate;
             lp.tensions[i] = [low, dlow, ta, dta, tb, dtb];
         }
-        if closed && wrench_ok(model, &residual, opts.wrench_tolerance) && step_norm <= opts.length_tolerance {
+        let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
+        // Where the optimum is not a vertex, the cables the margin does not
+        // depend on keep moving within their trust regions (each program's
+        // optimum is a face) while the margin settles: the last step reached
+        // what its program predicted, which the one before could not improve
+        // on. The remaining steps then hold those cables' lengths and close
+        // the others' on the equilibrium (Newton on a square system).
+        if !polishing && balanced && !closed {
+            let current = (0..m)
+                .map(|i| {
+                    let [low, _, ta, _, tb, _] = lp.tensions[i];
+                    distance(low, ta.max(tb), cables[i].tension_min, cables[i].tension_max)
+                })
+                .fold(f64::INFINITY, f64::min);
+            polishing = (predicted[0] - current).abs() <= margin_tolerance
+                && (predicted[0] - predicted[1]).abs() <= margin_tolerance;
+        }
+        if closed && balanced && step_norm <= opts.length_tolerance {
             let mut margin = f64::INFINITY;
             for (i, spec) in cables.iter().enumerate() {
                 let (low, high) = catenary::tension_range(s.state.forces[i], s.free[i].0, spec.cable);
@@ -191,7 +217,18 @@ fn slp(
         // (unknowns of the trust region's scale); the region widened where
         // no step within it keeps every cable above its floor.
         let mut solved = false;
+        let n = k + 1;
+        if polishing {
+            lp.unit.fill(1.0);
+            affine_unknowns(lp, m);
+            lp.scratch.x.clear();
+            lp.scratch.x.resize(n, 0.0);
+            solved = true;
+        }
         for trust_scale in [1.0, 10.0, 100.0, 1000.0] {
+            if polishing {
+                break;
+            }
             for i in 0..m {
                 let [low, dlow, ..] = lp.tensions[i];
                 let cap = (TRUST * low / dlow.abs()).min(TRUST_LENGTH * s.geometry[i].chord);
@@ -222,7 +259,7 @@ fn slp(
         if !solved {
             return Ok(f64::NEG_INFINITY);
         }
-        let n = k + 1;
+        predicted = [lp.scratch.x[k], predicted[0]];
         step_norm = 0.0;
         for i in 0..m {
             let row = &lp.coef[i * n..(i + 1) * n];
