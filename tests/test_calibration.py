@@ -236,20 +236,9 @@ def every_parameter_truth(nom, rng, n: int, full: bool):
     """A truth with every parameter drawn from the prior (UNCERTAINTY), commanded
     lengths of n workspace poses and their noisy measurements (0.1 mm, and 0.2 mrad
     for full poses)."""
-    from fastcable.uncertainty import UNCERTAINTY as U
+    from fastcable.uncertainty import draw_changes, perturbed
 
-    m = nom.n_cables
-    truth = fc.Manipulator.from_dict(
-        general_config(
-            nom,
-            mass=nom.mass * (1 + rng.normal(0, U["mass"])),
-            w=nom.w * (1 + rng.normal(0, U["w"])),
-            ea=nom.ea * (1 + rng.normal(0, U["ea"])),
-            anchors=nom.towers + rng.normal(0, U["anchors"], (m, 3)),
-            attachments=nom.attachments + rng.normal(0, U["attachments"], (m, 3)),
-        )
-    )
-    offsets = rng.normal(0, U["length_offsets"], m)
+    truth, offsets = perturbed(nom, draw_changes(nom, rng))
     q = fc.DEFAULT_WORKSPACE.sample(n, rng)
     lengths = nom.ik(q, "catenary").lengths
     measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()

@@ -47,6 +47,7 @@ __all__ = [
     "UNCERTAINTY",
     "MonteCarlo",
     "Sensitivity",
+    "draw_changes",
     "monte_carlo",
     "perturbed",
     "sensitivity",
@@ -118,6 +119,44 @@ def perturbed(robot: Manipulator, changes: Mapping[str, Any]) -> tuple[Manipulat
         np.asarray(changes.get("length_offsets", 0.0), dtype=np.float64), (m,)
     ).copy()
     return model, offsets
+
+
+def _checked_table(uncertainty: Mapping[str, float] | None) -> dict[str, float]:
+    """``uncertainty`` (default :data:`UNCERTAINTY`) checked: known names,
+    finite, non-negative."""
+    table = dict(UNCERTAINTY if uncertainty is None else uncertainty)
+    unknown = sorted(set(table) - set(PARAMETERS))
+    if unknown:
+        raise invalid("uncertainty", unknown[0], f"must be among {sorted(PARAMETERS)}")
+    for name, value in table.items():
+        if not (np.isfinite(value) and value >= 0):
+            raise invalid("uncertainty", value, f"{name}: must be finite and >= 0")
+    return table
+
+
+def draw_changes(
+    robot: Manipulator,
+    rng: np.random.Generator,
+    uncertainty: Mapping[str, float] | None = None,
+) -> dict[str, Any]:
+    """One draw of every parameter's change, for :func:`perturbed`.
+
+    Each from a zero-mean normal distribution of its standard deviation in
+    ``uncertainty`` (default :data:`UNCERTAINTY`): mass, w and EA one
+    relative change of every cable together, each anchor and attachment
+    coordinate and each length offset on its own (m).
+
+    Raises
+    ------
+    ValueError
+        For unknown names or bad deviations.
+    """
+    m = robot.n_cables
+    shapes = {"anchors": (m, 3), "attachments": (m, 3), "length_offsets": (m,)}
+    return {
+        name: rng.normal(0.0, sd, shapes.get(name, ()))
+        for name, sd in _checked_table(uncertainty).items()
+    }
 
 
 def _target_poses(poses: npt.ArrayLike) -> Float:
@@ -342,15 +381,7 @@ def monte_carlo(
     q = _target_poses(poses)
     if not (isinstance(samples, int) and samples >= 1):
         raise invalid("samples", samples, "must be an integer >= 1")
-    table = dict(UNCERTAINTY if uncertainty is None else uncertainty)
-    unknown = sorted(set(table) - set(PARAMETERS))
-    if unknown:
-        raise invalid("uncertainty", unknown[0], f"must be among {sorted(PARAMETERS)}")
-    for name, value in table.items():
-        if not (np.isfinite(value) and value >= 0):
-            raise invalid("uncertainty", value, f"{name}: must be finite and >= 0")
-    m = robot.n_cables
-    shapes = {"anchors": (m, 3), "attachments": (m, 3), "length_offsets": (m,)}
+    table = _checked_table(uncertainty)
     commands = {"exact": robot.ik(q, "catenary").lengths}
     if polynomial is not None:
         commands["compensated"] = commanded_lengths(robot, q, polynomial)
@@ -359,8 +390,7 @@ def monte_carlo(
     ori = {k: np.empty((samples, len(q))) for k in commands}
     failed = dict.fromkeys(commands, 0)
     for s in range(samples):
-        changes = {name: rng.normal(0.0, sd, shapes.get(name, ())) for name, sd in table.items()}
-        model, offsets = perturbed(robot, changes)
+        model, offsets = perturbed(robot, draw_changes(robot, rng, table))
         for key, lengths in commands.items():
             fk = model.fk(lengths + offsets, "catenary", guess=q, on_error="mask")
             d = _pose_difference(np.atleast_2d(fk.poses), q)
