@@ -119,23 +119,38 @@ pub fn total_length(f: EndForces, l0_free: f64, cable: Cable, r: f64) -> f64 {
     l0_free + r * exit.wrap / (1.0 + tc / cable.ea)
 }
 
+/// The exit angle atan2(V_B, H) from the one at a nearby V_B (`vb0`,
+/// `phi0`): their difference is atan(H (V_B - vb0) / (H^2 + V_B vb0)), by
+/// its series where that is below 1e-3 (the truncation, x^7 / 7, below
+/// rounding), atan2 elsewhere.
+fn exit_angle_near(h: f64, vb: f64, vb0: f64, phi0: f64) -> f64 {
+    let den = h * h + vb * vb0;
+    let x = h * (vb - vb0) / den;
+    if den > 0.0 && x.abs() < 1e-3 {
+        let x2 = x * x;
+        phi0 + x * (1.0 - x2 * (1.0 / 3.0 - 0.2 * x2))
+    } else {
+        vb.atan2(h)
+    }
+}
+
 /// Lambda(F, l) = l + r theta / (1 + T_C / EA) - l0_total and its
-/// derivatives in (H, V_A) and l.
-fn length_residual(f: EndForces, l: f64, l0_total: f64, cable: Cable, r: f64) -> (f64, [f64; 3]) {
+/// derivatives in (H, V_A) and l; `phi` the exit angle atan2(V_B, H) at l.
+fn length_residual(f: EndForces, l: f64, l0_total: f64, cable: Cable, r: f64, phi: f64) -> (f64, [f64; 3]) {
     let vb = f.vertical_a + cable.w * l;
     let tc = catenary::norm2(f.horizontal, vb);
-    let exit = catenary_exit(f, l, cable, r);
+    let wrap = FRAC_PI_2 + phi;
     let s = 1.0 + tc / cable.ea;
     let [ph, pv, pl] = exit_rates(f, l, cable);
     let (th, tv, tl) = (f.horizontal / tc, vb / tc, vb * cable.w / tc);
     // d(r theta / s) = r (dtheta s - theta ds) / s^2, ds = dT_C / EA
     let k = r / (s * s);
     let grad = [
-        k * (ph * s - exit.wrap * th / cable.ea),
-        k * (pv * s - exit.wrap * tv / cable.ea),
-        1.0 + k * (pl * s - exit.wrap * tl / cable.ea),
+        k * (ph * s - wrap * th / cable.ea),
+        k * (pv * s - wrap * tv / cable.ea),
+        1.0 + k * (pl * s - wrap * tl / cable.ea),
     ];
-    (l + r * exit.wrap / s - l0_total, grad)
+    (l + r * wrap / s - l0_total, grad)
 }
 
 /// The free length of a catenary over a pulley with end forces `f` and
@@ -154,7 +169,8 @@ pub fn free_length(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<
     let t2 = f.horizontal * f.horizontal + vb * vb;
     let tc = t2.sqrt();
     let stretch = 1.0 + tc / cable.ea;
-    let wrap = catenary_exit(f, first, cable, r).wrap;
+    let phi_first = vb.atan2(f.horizontal);
+    let wrap = FRAC_PI_2 + phi_first;
     let estimate = l0_total - r * wrap / stretch;
     // d theta / dl = w H / T_C^2 (and its rate -2 w^2 H V_B / T_C^4),
     // d(1 + T_C / EA) / dl = w V_B / (T_C EA)
@@ -169,7 +185,9 @@ pub fn free_length(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<
     };
     let mut l = model(model(estimate));
     for _ in 0..20 {
-        let (res, grad) = length_residual(f, l, l0_total, cable, r);
+        let vb_l = f.vertical_a + cable.w * l;
+        let phi = exit_angle_near(f.horizontal, vb_l, vb, phi_first);
+        let (res, grad) = length_residual(f, l, l0_total, cable, r, phi);
         let step = -res / grad[2];
         let next = l + step;
         if !(next.is_finite() && next > 0.0) {
@@ -253,7 +271,8 @@ pub fn solve(
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0_total.max(chord);
     let eval = |f: EndForces, l: f64| {
         let (ev, _) = augmented(f, l, cable, r);
-        let (lam, grad) = length_residual(f, l, l0_total, cable, r);
+        let phi = (f.vertical_a + cable.w * l).atan2(f.horizontal);
+        let (lam, grad) = length_residual(f, l, l0_total, cable, r, phi);
         let res = Vector3::new(ev.span - span, ev.height - height, lam);
         (ev, grad, res)
     };
@@ -353,4 +372,27 @@ pub fn line_tangent(rho: f64, depth: f64, r: f64) -> Option<(Exit, f64)> {
     let big_r = dist2.sqrt();
     let phi = (r / big_r).asin() - b.atan2(a);
     Some((Exit::at(phi, r), (dist2 - r * r).sqrt()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exit_angle_near;
+
+    /// The continued exit angle is atan2's to rounding, near and far.
+    #[test]
+    fn exit_angle_near_is_atan2() {
+        for &h in &[1e-3f64, 0.7, 250.0, 3e5] {
+            for &vb0 in &[-2e5f64, -40.0, 0.0, 3.0, 900.0, 1e6] {
+                for &rel in &[0.0f64, 1e-12, -3e-7, 1e-5, 2e-4, -0.3, 4.0] {
+                    let vb = vb0 + rel * (h + vb0.abs());
+                    let got = exit_angle_near(h, vb, vb0, vb0.atan2(h));
+                    let want = vb.atan2(h);
+                    assert!(
+                        (got - want).abs() <= 4.0 * f64::EPSILON * want.abs().max(1e-300) + 1e-300,
+                        "{h} {vb0} {rel}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
 }
