@@ -166,6 +166,11 @@ pub(crate) fn maximise_free(
     s: &mut LpScratch,
     warm: bool,
 ) -> LpOutcome {
+    if warm {
+        if let Some(value) = still_optimal(g, h, c, p, n, s) {
+            return LpOutcome::Optimal(value);
+        }
+    }
     let mut a = std::mem::take(&mut s.dual_a);
     let mut cost = std::mem::take(&mut s.dual_c);
     // Each constraint scaled to its largest coefficient (the dual's columns
@@ -226,6 +231,50 @@ pub(crate) fn maximise_free(
             }
             LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
         }
+    }
+}
+
+/// The last optimal basis of [`maximise_free`] (n of the rows) checked on
+/// this problem: x solving its rows as equalities, optimal where it meets
+/// every row (the dual's reduced costs) and the rows' multipliers y, from
+/// `g_B^T y = c`, are non-negative (the dual's basic solution feasible).
+/// Then x is what the simplex started from that basis would return, at the
+/// cost of two n x n solves; `None` sends the problem to the simplex.
+fn still_optimal(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut LpScratch) -> Option<f64> {
+    if s.optimal.len() != n || s.optimal.iter().any(|&j| j >= p) {
+        return None;
+    }
+    let mut a = std::mem::take(&mut s.dual_a);
+    a.clear();
+    for &j in &s.optimal {
+        a.extend_from_slice(&g[j * n..(j + 1) * n]);
+        a.push(h[j]);
+    }
+    let mut x = std::mem::take(&mut s.y);
+    x.clear();
+    let primal = solve_square(&mut a, n) && {
+        x.extend((0..n).map(|r| a[r * (n + 1) + n]));
+        feasible(g, h, &x, p, n)
+    };
+    // g_B^T y = c, the basis' rows as columns
+    let dual = primal && {
+        a.clear();
+        for r in 0..n {
+            a.extend(s.optimal.iter().map(|&j| g[j * n + r]));
+            a.push(c[r]);
+        }
+        solve_square(&mut a, n) && (0..n).all(|r| a[r * (n + 1) + n] >= 0.0)
+    };
+    s.dual_a = a;
+    if dual {
+        std::mem::swap(&mut s.x, &mut x);
+        s.y = x;
+        s.basis.clear();
+        s.basis.extend_from_slice(&s.optimal);
+        Some(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
+    } else {
+        s.y = x;
+        None
     }
 }
 
