@@ -12,7 +12,8 @@ Printed per way, over the trials:
   and of those the data determine (``identifiable``): their spread and the
   fraction beyond 3 (a standard normal: 1 and 0.27%);
 * the held-out position error of the identified model (40 new targets,
-  against the noiseless truth) and, every 10th trial, the paper's
+  against the noiseless truth; rows where its FK fails counted apart) and,
+  every 10th trial, the paper's
   polynomial fitted to the same measurements;
 * the time per calibration.
 
@@ -70,9 +71,13 @@ def trial(nom: fc.Manipulator, seed: int, n: int, full: bool, ways: dict[str, di
             z = np.ravel((np.asarray(cal.estimates[name]) - truth_of[name]) / cal.std[name])
             acc["z"] += list(z)
             acc["z_seen"] += list(z[np.ravel(cal.identifiable[name])])
-        pred = cal.robot.fk(c2 + cal.estimates["length_offsets"], "catenary", guess=q2)
+        pred = cal.robot.fk(
+            c2 + cal.estimates["length_offsets"], "catenary", guess=q2, on_error="mask"
+        )
         err = pred.poses[:, :3] - true2
-        acc["held"].append(float(np.sqrt(np.mean(np.sum(err**2, axis=1)))))
+        ok = np.all(np.isfinite(err), axis=1)
+        acc["failed"] += int(np.count_nonzero(~ok))
+        acc["held"].append(float(np.sqrt(np.mean(np.sum(err[ok] ** 2, axis=1)))))
     if seed % 10 == 0:
         poly = polynomial_from_measurements(nom, lengths, meas)
         line = nom.ik(q2, "line")
@@ -100,20 +105,23 @@ def main() -> None:
     args = ap.parse_args()
     nom = fc.fast_model()
     names = ["prior"] if args.no_data_only else ["prior", "data only"]
-    ways = {w: {"z": [], "z_seen": [], "held": [], "time": [], "poly": []} for w in names}
+    ways = {
+        w: {"z": [], "z_seen": [], "held": [], "time": [], "poly": [], "failed": 0} for w in names
+    }
     for seed in range(args.trials):
         trial(nom, seed, args.poses, args.full, ways)
     what = "full poses" if args.full else "positions"
     print(f"FAST 40 m, every parameter, {args.trials} trials of {args.poses} {what}")
     print(
-        "| | z spread, all scalars | z spread, identifiable | held-out RMS (median, max) | s / calibration (median, max) |"
+        "| | z spread, all scalars | z spread, identifiable | held-out RMS (median, max) "
+        "| held-out FK failures | s / calibration (median, max) |"
     )
-    print("|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|")
     for way, acc in ways.items():
         held = np.asarray(acc["held"]) * 1e3
         print(
             f"| {way} | {spread(acc['z'])} | {spread(acc['z_seen'])} "
-            f"| {np.median(held):.3f} mm, {np.max(held):.3f} mm "
+            f"| {np.median(held):.3f} mm, {np.max(held):.3f} mm | {acc['failed']} "
             f"| {statistics.median(acc['time']):.2f} s, {max(acc['time']):.2f} s |"
         )
     poly = np.asarray(ways["prior"]["poly"]) * 1e3

@@ -135,14 +135,14 @@ class Calibration:
         The scalar unknowns in order, e.g. ``"anchors[2].z"``.
     covariance : ndarray, (k, k)
         Of the scalar unknowns (SI units), ``s^2 (J^T J)^+`` with ``s^2`` the
-        weighted residuals' variance; the pseudo-inverse where the data
-        cannot separate some combinations.
+        weighted residuals' variance, the pseudo-inverse where the data
+        cannot separate some combinations; with a prior the posterior's,
+        ``(J^T J / s^2 + diag(sigma^-2))^-1``.
     residual_mm : float
         RMS of the position residuals at the estimate (mm).
     residual_mrad : float or None
         RMS of the orientation residuals (mrad), for measured full poses.
     condition : float
-        condition : float
         Condition number of the Jacobian in the search's units (1% of a
         mass, w or EA; 1 cm of a point or length); inf where rank-deficient.
     unidentifiable : list of dict of str to float
@@ -151,7 +151,9 @@ class Calibration:
         which the fit does not change.
     identifiable : dict of str to ndarray of bool
         Per parameter, which of its scalars lie outside every such
-        combination (their estimates and covariances mean something).
+        combination (their estimates and covariances mean something); with
+        a prior, those whose standard deviation the data at least halve
+        from the prior's (the others are mostly what the prior said).
     iterations : int
         Function evaluations of the Levenberg-Marquardt search.
     """
