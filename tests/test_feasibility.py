@@ -146,6 +146,8 @@ def test_feasible_exactly_where_ik_succeeds(name: str, cable: str) -> None:
     )
     clear = solved & (np.abs(ws.margin) > 1e-6)  # ties at the boundary go either way
     assert np.array_equal(ws.feasible[clear], ik.status[clear] == 0)
+    # the rows without a margin are not called feasible, and IK fails there too
+    assert not ws.feasible[~solved].any() and np.all(ik.status[~solved] != 0)
     # near the boundary: a good share of both verdicts
     assert 0.1 < ws.feasible.mean() < 0.9
     if cable == "catenary" and robot.n_cables == 6:
