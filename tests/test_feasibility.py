@@ -116,12 +116,6 @@ def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
     assert np.max(np.abs(got.margin - line)) > 1.0
 
 
-#: Poses whose catenary margin of eight cables does not converge (status 2):
-#: at most this share of the boundary samples below (measured: 4 in 10^4 with
-#: fixed anchors and 4 over pulleys, poses far outside with a cable near slack).
-UNCONVERGED_SHARE = 1e-3
-
-
 @pytest.mark.parametrize(
     ("name", "cable"),
     [
@@ -140,14 +134,10 @@ def test_feasible_exactly_where_ik_succeeds(name: str, cable: str) -> None:
     q = poses(np.random.default_rng(11), 10_000, CENTRES[key], *spread)
     ws = robot.wrench_feasible(q, cable, on_error="mask")
     ik = robot.ik(q, cable, on_error="mask")
-    solved = ws.status == 0
-    assert (~solved).mean() <= (
-        UNCONVERGED_SHARE if robot.n_cables > 6 and cable == "catenary" else 0.0
-    )
-    clear = solved & (np.abs(ws.margin) > 1e-6)  # ties at the boundary go either way
+    # every row has its margin, the redundant catenary's SLP included
+    assert np.all(ws.status == 0)
+    clear = np.abs(ws.margin) > 1e-6  # ties at the boundary go either way
     assert np.array_equal(ws.feasible[clear], ik.status[clear] == 0)
-    # the rows without a margin are not called feasible, and IK fails there too
-    assert not ws.feasible[~solved].any() and np.all(ik.status[~solved] != 0)
     # near the boundary: a good share of both verdicts
     assert 0.1 < ws.feasible.mean() < 0.9
     if cable == "catenary" and robot.n_cables == 6:

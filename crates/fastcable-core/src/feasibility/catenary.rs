@@ -214,8 +214,12 @@ fn slp(
             "wrench matrix of the length steps",
         )?;
         // d_i = e_i + sum_j coef_ij z_j, z_j = d_{free j} / cap_{free j}
-        // (unknowns of the trust region's scale); the region widened where
-        // no step within it keeps every cable above its floor.
+        // (unknowns of the trust region's scale). Where no step within the
+        // region is feasible, first the eliminated cables' radii are widened
+        // to cover the equilibrium's own correction e_i (a cable near slack
+        // has a small cap, and the correction its neighbours' steps ask of
+        // it may not fit), then the whole region, to keep every cable above
+        // its floor.
         let mut solved = false;
         let n = k + 1;
         if polishing {
@@ -225,7 +229,13 @@ fn slp(
             lp.scratch.x.resize(n, 0.0);
             solved = true;
         }
-        for trust_scale in [1.0, 10.0, 100.0, 1000.0] {
+        for (trust_scale, cover) in [
+            (1.0, false),
+            (1.0, true),
+            (10.0, false),
+            (100.0, false),
+            (1000.0, false),
+        ] {
             if polishing {
                 break;
             }
@@ -234,6 +244,12 @@ fn slp(
                 let cap = (TRUST * low / dlow.abs()).min(TRUST_LENGTH * s.geometry[i].chord);
                 lp.unit[i] = trust_scale * cap;
                 lp.trust[i] = trust_scale * lp.radius[i].min(cap);
+            }
+            if cover {
+                let width = m + 1;
+                for (r, &i) in lp.basis.iter().enumerate() {
+                    lp.trust[i] = lp.trust[i].max(1.5 * lp.work[r * width + m].abs());
+                }
             }
             // Without the floor rows first: they bind only where the
             // margin sinks below a floor minus t_min, which the answer
