@@ -1,6 +1,6 @@
 //! Small dense linear algebra the solvers share.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CableError, Result};
 
@@ -17,6 +17,36 @@ pub fn solve6(a: &Matrix6<f64>, b: &Vector6<f64>, what: &'static str) -> Result<
         return Err(CableError::Singular { what });
     }
     Ok(x)
+}
+
+/// Solves `a x = b` for a 3x3 system by Gaussian elimination with partial
+/// pivoting, unrolled; `None` for a zero pivot or a non-finite answer.
+#[must_use]
+pub fn solve3(a: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let mut m = [
+        [a[(0, 0)], a[(0, 1)], a[(0, 2)], b[0]],
+        [a[(1, 0)], a[(1, 1)], a[(1, 2)], b[1]],
+        [a[(2, 0)], a[(2, 1)], a[(2, 2)], b[2]],
+    ];
+    for col in 0..3 {
+        let p = (col..3).fold(col, |p, r| if m[r][col].abs() > m[p][col].abs() { r } else { p });
+        m.swap(col, p);
+        let pivot = m[col][col];
+        if pivot == 0.0 {
+            return None;
+        }
+        for r in col + 1..3 {
+            let f = m[r][col] / pivot;
+            for k in col..4 {
+                m[r][k] -= f * m[col][k];
+            }
+        }
+    }
+    let x2 = m[2][3] / m[2][2];
+    let x1 = (m[1][3] - m[1][2] * x2) / m[1][1];
+    let x0 = (m[0][3] - m[0][1] * x1 - m[0][2] * x2) / m[0][0];
+    let x = Vector3::new(x0, x1, x2);
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// The largest |entry| (a plain loop: nalgebra's `amax` goes through its
@@ -187,6 +217,30 @@ mod tests {
         let mut singular = Matrix6::identity();
         singular[(3, 3)] = 0.0;
         assert!(lu_solve6(&singular, &Vector6::zeros()).is_none());
+    }
+
+    /// The 3x3 solve against nalgebra's LU on random and pivoting systems.
+    #[test]
+    fn solve3_solves() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for seed in 0..500u32 {
+            let a = Matrix3::from_fn(|r, c| next() * if seed % 4 == 0 && r == c { 1e-6 } else { 1.0 });
+            let b = Vector3::from_fn(|_, _| next());
+            let want = a.lu().solve(&b).unwrap();
+            let got = solve3(&a, &b).unwrap();
+            assert!(
+                (got - want).amax() <= 1e-9 * want.amax().max(1.0),
+                "seed {seed}: {got} vs {want}"
+            );
+            assert!((a * got - b).amax() <= 1e-12 * (a.amax() * got.amax() + b.amax()));
+        }
+        assert!(solve3(&Matrix3::zeros(), &Vector3::x()).is_none());
     }
 
     /// Every solution the elimination describes solves the system: free

@@ -30,6 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::catenary::{self, Cable, EndForces, Evaluation, Solution, SolverOptions};
 use crate::error::{CableError, Result};
+use crate::linalg::solve3;
 
 /// Where a cable leaves its pulley.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -119,13 +120,13 @@ pub fn total_length(f: EndForces, l0_free: f64, cable: Cable, r: f64) -> f64 {
     l0_free + r * exit.wrap / (1.0 + tc / cable.ea)
 }
 
-/// The exit angle atan2(V_B, H) from the one at a nearby V_B (`vb0`,
-/// `phi0`): their difference is atan(H (V_B - vb0) / (H^2 + V_B vb0)), by
-/// its series where that is below 1e-3 (the truncation, x^7 / 7, below
-/// rounding), atan2 elsewhere.
-fn exit_angle_near(h: f64, vb: f64, vb0: f64, phi0: f64) -> f64 {
-    let den = h * h + vb * vb0;
-    let x = h * (vb - vb0) / den;
+/// The exit angle atan2(V_B, H) from the one at a nearby point (`h0`,
+/// `vb0`, `phi0`): their difference is atan((h0 V_B - vb0 H) / (h0 H +
+/// vb0 V_B)), by its series where that is below 1e-3 (the truncation,
+/// x^7 / 7, below rounding), atan2 elsewhere (and where the point is NaN).
+fn exit_angle_near(h: f64, vb: f64, h0: f64, vb0: f64, phi0: f64) -> f64 {
+    let den = h0 * h + vb0 * vb;
+    let x = (h0 * vb - vb0 * h) / den;
     if den > 0.0 && x.abs() < 1e-3 {
         let x2 = x * x;
         phi0 + x * (1.0 - x2 * (1.0 / 3.0 - 0.2 * x2))
@@ -186,7 +187,7 @@ pub fn free_length(f: EndForces, l0_total: f64, cable: Cable, r: f64) -> Result<
     let mut l = model(model(estimate));
     for _ in 0..20 {
         let vb_l = f.vertical_a + cable.w * l;
-        let phi = exit_angle_near(f.horizontal, vb_l, vb, phi_first);
+        let phi = exit_angle_near(f.horizontal, vb_l, f.horizontal, vb, phi_first);
         let (res, grad) = length_residual(f, l, l0_total, cable, r, phi);
         let step = -res / grad[2];
         let next = l + step;
@@ -267,30 +268,32 @@ pub fn solve(
     options: &SolverOptions,
 ) -> Result<Solution> {
     let (mut f, mut l) = start(span, height, l0_total, cable, r, warm, options)?;
-    let chord = span.hypot(height);
+    let chord = catenary::norm2(span, height);
     let tol = options.tolerance * chord + 8.0 * f64::EPSILON * l0_total.max(chord);
-    let eval = |f: EndForces, l: f64| {
+    // The exit angle continued from the last accepted point's (h, V_B, phi).
+    let eval = |f: EndForces, l: f64, near: [f64; 3]| {
         let (ev, _) = augmented(f, l, cable, r);
-        let phi = (f.vertical_a + cable.w * l).atan2(f.horizontal);
+        let vb = f.vertical_a + cable.w * l;
+        let phi = exit_angle_near(f.horizontal, vb, near[0], near[1], near[2]);
         let (lam, grad) = length_residual(f, l, l0_total, cable, r, phi);
         let res = Vector3::new(ev.span - span, ev.height - height, lam);
-        (ev, grad, res)
+        (ev, grad, res, [f.horizontal, vb, phi])
     };
     // The length residual weighs like the geometry's: both in metres.
     let norm = |res: &Vector3<f64>| res.norm();
-    let (mut ev, mut grad, mut res) = eval(f, l);
+    let (mut ev, mut grad, mut res, mut angle) = eval(f, l, [f64::NAN; 3]);
     for iteration in 0..options.max_iterations {
-        if res.x.hypot(res.y) <= tol && res.z.abs() <= 8.0 * f64::EPSILON * l0_total {
+        if catenary::norm2(res.x, res.y) <= tol && res.z.abs() <= 8.0 * f64::EPSILON * l0_total {
             return Ok(Solution {
                 forces: f,
                 iterations: iteration,
-                residual: res.x.hypot(res.y),
+                residual: catenary::norm2(res.x, res.y),
             });
         }
         let [[a, b], [c, d]] = ev.compliance;
         let [ga, gb] = ev.d_length;
         let jac = Matrix3::new(a, b, ga, c, d, gb, grad[0], grad[1], grad[2]);
-        let Some(step) = jac.lu().solve(&(-res)) else {
+        let Some(step) = solve3(&jac, &(-res)) else {
             break;
         };
         let mut alpha = 1.0;
@@ -302,9 +305,9 @@ pub fn solve(
             };
             let lt = l + alpha * step.z;
             if trial.horizontal > 0.1 * f.horizontal && lt > 0.0 {
-                let (et, gt, rt) = eval(trial, lt);
+                let (et, gt, rt, at) = eval(trial, lt, angle);
                 if norm(&rt) < (1.0 - 1e-4 * alpha) * norm(&res) {
-                    (f, l, ev, grad, res) = (trial, lt, et, gt, rt);
+                    (f, l, ev, grad, res, angle) = (trial, lt, et, gt, rt, at);
                     accepted = true;
                     break;
                 }
@@ -315,11 +318,11 @@ pub fn solve(
             break;
         }
     }
-    if res.x.hypot(res.y) <= tol && res.z.abs() <= 8.0 * f64::EPSILON * l0_total {
+    if catenary::norm2(res.x, res.y) <= tol && res.z.abs() <= 8.0 * f64::EPSILON * l0_total {
         return Ok(Solution {
             forces: f,
             iterations: options.max_iterations,
-            residual: res.x.hypot(res.y),
+            residual: catenary::norm2(res.x, res.y),
         });
     }
     Err(CableError::NotConverged {
@@ -385,7 +388,10 @@ mod tests {
             for &vb0 in &[-2e5f64, -40.0, 0.0, 3.0, 900.0, 1e6] {
                 for &rel in &[0.0f64, 1e-12, -3e-7, 1e-5, 2e-4, -0.3, 4.0] {
                     let vb = vb0 + rel * (h + vb0.abs());
-                    let got = exit_angle_near(h, vb, vb0, vb0.atan2(h));
+                    let got = exit_angle_near(h, vb, h, vb0, vb0.atan2(h));
+                    let moved = exit_angle_near(h * (1.0 + rel), vb, h, vb0, vb0.atan2(h));
+                    let want_moved = vb.atan2(h * (1.0 + rel));
+                    assert!((moved - want_moved).abs() <= 4.0 * f64::EPSILON * want_moved.abs().max(1e-300) + 1e-300);
                     let want = vb.atan2(h);
                     assert!(
                         (got - want).abs() <= 4.0 * f64::EPSILON * want.abs().max(1e-300) + 1e-300,
