@@ -558,6 +558,11 @@ def _stiffness_wrench_fuzz(entry: str):
         def f(q, lengths=None, cable="catenary"):
             return ROBOT.stiffness(q, cable, lengths=lengths)
 
+    elif entry == "parameter_jacobian":
+
+        def f(q, lengths, cable="catenary"):
+            return ROBOT.parameter_jacobian(q, lengths, cable).matrix
+
     else:
         f = ROBOT.wrench
 
@@ -593,7 +598,7 @@ def _stiffness_wrench_fuzz(entry: str):
                 check_exception(out.exc, names, rows)
             else:
                 all_finite(out.result, entry)
-                want = (6, 6) if entry == "stiffness" else (6,)
+                want = {"stiffness": (6, 6), "parameter_jacobian": (6, 55)}.get(entry, (6,))
                 lead = () if np.ndim(canonical(x)) == 1 else (rows,)
                 assert out.result.shape == lead + want
             if rows > 1 and not (entry == "stiffness" and default_lengths):
@@ -612,6 +617,10 @@ def test_fuzz_stiffness():
 
 def test_fuzz_wrench():
     _stiffness_wrench_fuzz("wrench")
+
+
+def test_fuzz_parameter_jacobian():
+    _stiffness_wrench_fuzz("parameter_jacobian")
 
 
 # ---------------------------------------------------------------------------
@@ -1241,6 +1250,8 @@ def test_empty_batches_answer_empty():
         assert ROBOT.stiffness(empty, cable, lengths=empty).shape == (0, 6, 6)
         assert ROBOT.stiffness(empty, cable=cable).shape == (0, 6, 6)
         assert ROBOT.wrench(empty, empty, cable).shape == (0, 6)
+        jac = ROBOT.parameter_jacobian(empty, empty, cable)
+        assert jac.matrix.shape == (0, 6, 55) and jac.anchors.shape == (0, 6, 6, 3)
     for mode in ("raise", "mask"):
         h, v = fc.catenary_forces([], [], [], EA_FAST, W_FAST, on_error=mode)
         assert h.shape == (0,) and v.shape == (0,) and h.dtype == np.float64

@@ -584,7 +584,7 @@ def parameter_columns(
     or ``"ea"`` is one factor on every cable's value, so per unit of their
     mean each cable's moves by its value over the mean."""
     n = matrix.shape[0]
-    per = matrix[:, :, 1:].reshape(n, 6, -1, 9)
+    per = matrix[:, :, 1:].reshape(n, 6, model.n_cables, 9)
     cols = []
     for name, size, _ in layout:
         if name == "mass":

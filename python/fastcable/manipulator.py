@@ -258,8 +258,8 @@ class ParameterJacobian:
     @classmethod
     def from_matrix(cls, matrix: Float, single: bool) -> ParameterJacobian:
         """The named views of a (n, 6, 1 + 9 m) matrix."""
-        n = matrix.shape[0]
-        per = matrix[:, :, 1:].reshape(n, 6, -1, 9)
+        n, _, cols = matrix.shape
+        per = matrix[:, :, 1:].reshape(n, 6, (cols - 1) // 9, 9)
         return cls(
             mass=_out(matrix[:, :, 0], single),
             lengths=_out(per[..., 0], single),
@@ -741,7 +741,7 @@ class Manipulator:
             tolerance=tol,
             raise_errors=raise_errors(on_error),
         )
-        return ParameterJacobian.from_matrix(jac.reshape(len(q), 6, -1), single)
+        return ParameterJacobian.from_matrix(jac.reshape(len(q), 6, 1 + 9 * self.n_cables), single)
 
     def wrench(
         self,
