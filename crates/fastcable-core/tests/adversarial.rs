@@ -92,4 +92,26 @@ proptest! {
             Err(e) => prop_assert!(false, "undocumented error {e:?}"),
         }
     }
+
+    #[test]
+    fn parameter_jacobian_never_panics(
+        q in proptest::array::uniform6(prop_oneof![3 => -2.0..2.0f64, 1 => wild()]),
+        l in proptest::array::uniform6(prop_oneof![3 => 15.0..30.0f64, 1 => wild()]),
+        catenary in any::<bool>(),
+    ) {
+        let m = Manipulator::fast();
+        let kind = if catenary { CableModel::Catenary } else { CableModel::Line };
+        let mut out = vec![0.0; 6 * fastcable_core::sensitivity::parameter_columns(6)];
+        let q = [q[0], q[1], 8.9 + q[2], 0.1 * q[3], 0.1 * q[4], 0.1 * q[5]];
+        match fastcable_core::sensitivity::pose_parameter_jacobian(&m, kind, &q, &l, &mut Data::new(&m), &KinematicsOptions::default(), &mut out) {
+            Ok(()) => prop_assert!(out.iter().all(|v| v.is_finite())),
+            Err(
+                CableError::InvalidInput { .. }
+                | CableError::SlackCable { .. }
+                | CableError::Singular { .. }
+                | CableError::NotConverged { .. },
+            ) => {}
+            Err(e) => prop_assert!(false, "undocumented error {e:?}"),
+        }
+    }
 }
