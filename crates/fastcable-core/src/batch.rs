@@ -201,6 +201,20 @@ fn length_rows(model: &Manipulator, lengths: &[f64]) -> Result<usize> {
     Ok(lengths.len() / m)
 }
 
+/// Refuses lengths (flat n x m) that do not hold one row per pose.
+fn one_row_per_pose(model: &Manipulator, poses: &[Pose], lengths: &[f64]) -> Result<()> {
+    let rows = length_rows(model, lengths)?;
+    if rows == poses.len() {
+        Ok(())
+    } else {
+        Err(CableError::InvalidInput {
+            name: "lengths",
+            value: rows as f64,
+            reason: "need one row of lengths per pose",
+        })
+    }
+}
+
 /// The values of an IK row, m each: lengths, H, V_A, span, height, chord,
 /// the active limits (-1, 0, +1, as floats); then the exit points (3m, x y z
 /// per cable) and the wrap angles (m).
@@ -403,13 +417,7 @@ pub fn stiffness_batch(
     opts: &KinematicsOptions,
 ) -> Result<Rows> {
     let m = model.n_cables();
-    if length_rows(model, lengths)? != poses.len() {
-        return Err(CableError::InvalidInput {
-            name: "lengths",
-            value: (lengths.len() / m) as f64,
-            reason: "need one row of lengths per pose",
-        });
-    }
+    one_row_per_pose(model, poses, lengths)?;
     Ok(run_rows(
         poses.len(),
         if wrench { 6 } else { 36 },
@@ -439,13 +447,7 @@ pub fn parameter_jacobian_batch(
     opts: &KinematicsOptions,
 ) -> Result<Rows> {
     let m = model.n_cables();
-    if length_rows(model, lengths)? != poses.len() {
-        return Err(CableError::InvalidInput {
-            name: "lengths",
-            value: (lengths.len() / m) as f64,
-            reason: "need one row of lengths per pose",
-        });
-    }
+    one_row_per_pose(model, poses, lengths)?;
     Ok(run_rows(
         poses.len(),
         6 * parameter_columns(m),

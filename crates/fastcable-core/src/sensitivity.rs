@@ -35,16 +35,16 @@ use nalgebra::{Vector2, Vector3, Vector6};
 
 use crate::catenary::{Cable, EndForces, Evaluation};
 use crate::data::Data;
-use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian};
+use crate::equilibrium::{evaluate_at, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::{catenary_map_total, CableForce, CableModel};
 use crate::geometry::CableGeometry;
-use crate::ik::{check_data, validate_pose};
 use crate::linalg::solve6;
 use crate::model::{CableSpec, Manipulator};
 use crate::options::KinematicsOptions;
 use crate::pose::{rotation, Pose};
 use crate::statics::wrench_of_force;
+use crate::stiffness::validate_at;
 
 /// Parameters per cable: l0, w, EA, anchor (3), attachment (3).
 pub const PARAMETERS_PER_CABLE: usize = 9;
@@ -76,10 +76,7 @@ pub fn pose_parameter_jacobian(
     opts: &KinematicsOptions,
     out: &mut [f64],
 ) -> Result<()> {
-    opts.validate()?;
-    validate_pose(pose, "poses")?;
-    validate_lengths(model, lengths)?;
-    check_data(model, data)?;
+    validate_at(model, pose, lengths, data, opts)?;
     let cols = parameter_columns(model.n_cables());
     if out.len() != 6 * cols {
         return Err(CableError::InvalidInput {

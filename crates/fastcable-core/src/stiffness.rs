@@ -25,10 +25,7 @@ pub fn stiffness(
     data: &mut Data,
     opts: &KinematicsOptions,
 ) -> Result<[[f64; 6]; 6]> {
-    opts.validate()?;
-    validate_pose(pose, "poses")?;
-    validate_lengths(model, lengths)?;
-    check_data(model, data)?;
+    validate_at(model, pose, lengths, data, opts)?;
     evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
     let k = -wrench_jacobian(&data.eval);
     Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
@@ -48,10 +45,25 @@ pub fn net_wrench(
     data: &mut Data,
     opts: &KinematicsOptions,
 ) -> Result<[f64; 6]> {
+    validate_at(model, pose, lengths, data, opts)?;
+    evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
+    Ok(std::array::from_fn(|i| data.eval.statics[i]))
+}
+
+/// Checks the options, a pose, its lengths and `data` for `model` (the
+/// entry points that evaluate the force balance at a given pose).
+///
+/// # Errors
+/// [`crate::CableError::InvalidInput`] naming the first bad one.
+pub(crate) fn validate_at(
+    model: &Manipulator,
+    pose: &Pose,
+    lengths: &[f64],
+    data: &Data,
+    opts: &KinematicsOptions,
+) -> Result<()> {
     opts.validate()?;
     validate_pose(pose, "poses")?;
     validate_lengths(model, lengths)?;
-    check_data(model, data)?;
-    evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
-    Ok(std::array::from_fn(|i| data.eval.statics[i]))
+    check_data(model, data)
 }
