@@ -30,7 +30,7 @@ import time
 import fastcable as fc
 import numpy as np
 from fastcable.calibration import calibrate, polynomial_from_measurements
-from fastcable.uncertainty import UNCERTAINTY, draw_changes, perturbed
+from fastcable.uncertainty import UNCERTAINTY, synthetic_measurements
 
 NOISE_M = 1e-4
 EVERY = ["mass", "w", "ea", "anchors", "attachments", "length_offsets"]
@@ -38,21 +38,9 @@ EVERY = ["mass", "w", "ea", "anchors", "attachments", "length_offsets"]
 
 def trial(nom: fc.Manipulator, seed: int, n: int, full: bool, ways: dict[str, dict]) -> None:
     rng = np.random.default_rng(1000 + seed)
-    truth, offsets = perturbed(nom, draw_changes(nom, rng))
-    q = fc.DEFAULT_WORKSPACE.sample(n, rng)
-    lengths = nom.ik(q, "catenary").lengths
-    measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()
-    measured[:, :3] += rng.normal(0, NOISE_M, (n, 3))
-    measured[:, 3:] += rng.normal(0, 2 * NOISE_M, (n, 3))
-    meas = measured if full else measured[:, :3]
-    truth_of = {
-        "mass": truth.mass,
-        "w": truth.w[0],
-        "ea": truth.ea[0],
-        "anchors": truth.towers,
-        "attachments": truth.attachments,
-        "length_offsets": offsets,
-    }
+    syn = synthetic_measurements(nom, rng, n, full=full, noise_m=NOISE_M)
+    truth, truth_of, offsets = syn.truth, syn.values, syn.offsets
+    lengths, meas = syn.lengths, syn.measured
     q2 = fc.DEFAULT_WORKSPACE.sample(40, rng)
     c2 = nom.ik(q2, "catenary").lengths
     true2 = truth.fk(c2 + offsets, "catenary", guess=q2).poses[:, :3]

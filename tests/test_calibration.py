@@ -232,29 +232,6 @@ def test_attachments_from_full_poses() -> None:
     z_scores_are_standard(z)
 
 
-def every_parameter_truth(nom, rng, n: int, full: bool):
-    """A truth with every parameter drawn from the prior (UNCERTAINTY), commanded
-    lengths of n workspace poses and their noisy measurements (0.1 mm, and 0.2 mrad
-    for full poses)."""
-    from fastcable.uncertainty import draw_changes, perturbed
-
-    truth, offsets = perturbed(nom, draw_changes(nom, rng))
-    q = fc.DEFAULT_WORKSPACE.sample(n, rng)
-    lengths = nom.ik(q, "catenary").lengths
-    measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()
-    measured[:, :3] += rng.normal(0, NOISE_M, (n, 3))
-    measured[:, 3:] += rng.normal(0, 2 * NOISE_M, (n, 3))
-    truth_of = {
-        "mass": truth.mass,
-        "w": truth.w[0],
-        "ea": truth.ea[0],
-        "anchors": truth.towers,
-        "attachments": truth.attachments,
-        "length_offsets": offsets,
-    }
-    return truth, truth_of, offsets, lengths, measured if full else measured[:, :3]
-
-
 EVERY = ["mass", "w", "ea", "anchors", "attachments", "length_offsets"]
 
 
@@ -268,7 +245,7 @@ def test_every_parameter_at_once_over_100_trials(full: bool) -> None:
     standard deviations; held-out poses land at the noise level; and the paper's
     polynomial fitted to the same measurements leaves far more."""
     from fastcable.calibration import polynomial_from_measurements
-    from fastcable.uncertainty import UNCERTAINTY
+    from fastcable.uncertainty import UNCERTAINTY, synthetic_measurements
 
     nom = fc.fast_model()
     z_all: list[float] = []
@@ -276,7 +253,9 @@ def test_every_parameter_at_once_over_100_trials(full: bool) -> None:
     held, poly_err = [], []
     for seed in range(100):
         rng = np.random.default_rng(1000 + seed)
-        truth, truth_of, offsets, lengths, measured = every_parameter_truth(nom, rng, 80, full)
+        syn = synthetic_measurements(nom, rng, 80, full=full, noise_m=NOISE_M)
+        truth, truth_of, offsets = syn.truth, syn.values, syn.offsets
+        lengths, measured = syn.lengths, syn.measured
         cal = calibrate(nom, lengths, measured, EVERY, prior=UNCERTAINTY, orientation_scale_m=0.5)
         assert cal.residual_mm < 2 * np.sqrt(3) * NOISE_M * 1e3
         for name in EVERY:

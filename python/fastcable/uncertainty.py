@@ -41,16 +41,19 @@ from fastcable.calibration import (
 )
 from fastcable.compensation import Correction, commanded_lengths
 from fastcable.manipulator import Manipulator
+from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
     "PARAMETERS",
     "UNCERTAINTY",
     "MonteCarlo",
     "Sensitivity",
+    "Synthetic",
     "draw_changes",
     "monte_carlo",
     "perturbed",
     "sensitivity",
+    "synthetic_measurements",
 ]
 
 Float = npt.NDArray[np.float64]
@@ -157,6 +160,101 @@ def draw_changes(
         name: rng.normal(0.0, sd, shapes.get(name, ()))
         for name, sd in _checked_table(uncertainty).items()
     }
+
+
+@dataclass(frozen=True)
+class Synthetic:
+    """A drawn truth and what a survey of it would measure (see
+    :func:`synthetic_measurements`).
+
+    Attributes
+    ----------
+    truth : Manipulator
+        The robot with its drawn parameters.
+    values : dict of str to float or ndarray
+        The truth's value of each parameter of :data:`PARAMETERS`, as
+        :func:`fastcable.calibrate` estimates them (w and EA of the first
+        cable: every cable's moved by one factor).
+    offsets : ndarray, (m,)
+        The winches' length offsets (m).
+    poses : ndarray, (n, 6)
+        The targets whose nominal catenary IK was commanded.
+    lengths : ndarray, (n, m)
+        The commanded lengths (m).
+    measured : ndarray, (n, 6) or (n, 3)
+        The truth's FK of the commands plus their offsets, with noise.
+    """
+
+    truth: Manipulator
+    values: dict[str, Any]
+    offsets: Float
+    poses: Float
+    lengths: Float
+    measured: Float
+
+
+def synthetic_measurements(
+    robot: Manipulator,
+    rng: np.random.Generator,
+    n: int,
+    *,
+    full: bool = False,
+    noise_m: float = 1e-4,
+    orientation_noise_rad: float = 2e-4,
+    uncertainty: Mapping[str, float] | None = None,
+    workspace: Workspace = DEFAULT_WORKSPACE,
+) -> Synthetic:
+    """A truth drawn around ``robot`` and noisy measurements of it: what to
+    plan or check a calibration with.
+
+    One draw of every parameter (:func:`draw_changes`), ``n`` targets of
+    ``workspace``, their nominal catenary IK as the commands, the truth's
+    FK of them (its offsets added) with normal noise of ``noise_m`` per
+    coordinate and ``orientation_noise_rad`` per angle.
+
+    Parameters
+    ----------
+    robot : Manipulator
+        The nominal model.
+    rng : numpy.random.Generator
+        The draws' source (the parameters, the targets, the noise, in that order).
+    n : int
+        Number of measured poses.
+    full : bool
+        Measure full poses (n, 6), not positions (n, 3).
+    noise_m, orientation_noise_rad : float
+        Standard deviations of the measurement noise (m, rad).
+    uncertainty : mapping of str to float, optional
+        As for :func:`draw_changes`.
+    workspace : Workspace
+        Where the targets are sampled.
+
+    Returns
+    -------
+    Synthetic
+    """
+    truth, offsets = perturbed(robot, draw_changes(robot, rng, uncertainty))
+    q = workspace.sample(n, rng)
+    lengths = robot.ik(q, "catenary").lengths
+    measured = truth.fk(lengths + offsets, "catenary", guess=q).poses.copy()
+    measured[:, :3] += rng.normal(0, noise_m, (n, 3))
+    measured[:, 3:] += rng.normal(0, orientation_noise_rad, (n, 3))
+    values: dict[str, Any] = {
+        "mass": truth.mass,
+        "w": float(truth.w[0]),
+        "ea": float(truth.ea[0]),
+        "anchors": truth.towers,
+        "attachments": truth.attachments,
+        "length_offsets": offsets,
+    }
+    return Synthetic(
+        truth=truth,
+        values=values,
+        offsets=offsets,
+        poses=q,
+        lengths=lengths,
+        measured=measured if full else measured[:, :3],
+    )
 
 
 def _target_poses(poses: npt.ArrayLike) -> Float:
