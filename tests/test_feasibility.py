@@ -92,7 +92,7 @@ def test_line_margin_matches_scipy_linprog(name: str) -> None:
 
 def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
     robot = cogiro_fixed()
-    q = poses(np.random.default_rng(7), 12, CENTRES["cogiro"], 3.0, 1.0, 0.1)
+    q = poses(np.random.default_rng(9), 24, CENTRES["cogiro"], *SPREAD["cogiro"])
     got = robot.wrench_feasible(q, "catenary")
     want = np.array(
         [
@@ -111,6 +111,8 @@ def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
         ]
     )
     np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+    # both signs occur: a margin below zero is how far the limits are missed
+    assert (want > 1.0).any() and (want < -1.0).any()
     # the sag moves the margin off the line model's
     line = robot.wrench_feasible(q, "line").margin
     assert np.max(np.abs(got.margin - line)) > 1.0

@@ -33,7 +33,7 @@ use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::{catenary_solve, CableModel};
 use crate::ik::{
-    above_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, write_solution,
+    clear_of_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, write_solution,
     IkSolution,
 };
 use crate::lp::{maximise_free, LpOutcome};
@@ -187,7 +187,7 @@ fn slp(
                 wrench_merit(model, &residual).sqrt(),
                 out,
             )?;
-            return match above_ground(model, &s.geometry, out) {
+            return match clear_of_ground(model, &s.geometry, out) {
                 Ok(()) => Ok(margin),
                 Err(CableError::SlackCable { .. }) => Ok(f64::NEG_INFINITY),
                 Err(e) => Err(e),

@@ -248,11 +248,8 @@ pub(crate) fn straight_start(model: &Manipulator, q: &Pose, s: &mut IkScratch, f
 /// (H -> 0, l0 -> infinity), which in the real installation lie on the
 /// ground and hold nothing: those poses need a slack cable.
 pub(crate) fn above_ground(model: &Manipulator, geometry: &[CableGeometry], s: &IkSolution) -> Result<()> {
-    for (i, ((f, g), spec)) in s.forces.iter().zip(geometry).zip(model.cables()).enumerate() {
-        let low = g.platform_point.z + catenary::lowest_point_below_a(*f, spec.cable);
-        if low < model.ground() {
-            return Err(CableError::SlackCable { cable: i, tension: 0.0 });
-        }
+    clear_of_ground(model, geometry, s)?;
+    for (i, (f, spec)) in s.forces.iter().zip(model.cables()).enumerate() {
         if spec.has_limits() {
             let (lowest, highest) = catenary::tension_range(*f, free_length(spec, *f, s.lengths[i])?, spec.cable);
             let slack = 1e-9 * highest;
@@ -262,6 +259,18 @@ pub(crate) fn above_ground(model: &Manipulator, geometry: &[CableGeometry], s: &
                     tension: lowest,
                 });
             }
+        }
+    }
+    Ok(())
+}
+
+/// Accepts a catenary equilibrium only if no cable sags to the ground (the
+/// first check of [`above_ground`], without the tension limits).
+pub(crate) fn clear_of_ground(model: &Manipulator, geometry: &[CableGeometry], s: &IkSolution) -> Result<()> {
+    for (i, ((f, g), spec)) in s.forces.iter().zip(geometry).zip(model.cables()).enumerate() {
+        let low = g.platform_point.z + catenary::lowest_point_below_a(*f, spec.cable);
+        if low < model.ground() {
+            return Err(CableError::SlackCable { cable: i, tension: 0.0 });
         }
     }
     Ok(())
