@@ -42,7 +42,8 @@ pub struct Data {
 /// objective c with the simplex's scratch; each cable's lowest tension, T_A
 /// and T_B with their rates along its curve (the catenary's SLP); the
 /// equilibrium's elimination, the free cables, each unknown's affine form
-/// in the free ones and their units; the SLP's trust radii and last steps.
+/// in the free ones and their units; the SLP's trust radii and last steps,
+/// and the line model's optimal basis that warm-starts its first program.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LpData {
     pub(crate) g: Vec<f64>,
@@ -58,6 +59,15 @@ pub(crate) struct LpData {
     pub(crate) trust: Vec<f64>,
     pub(crate) radius: Vec<f64>,
     pub(crate) last: Vec<f64>,
+    /// The line model's optimal basis as keys of its binding rows (2 i for
+    /// cable i's lower limit, 2 i + 1 for its upper one), the step program's
+    /// row of each key (`usize::MAX` where left out) and the mapped basis.
+    pub(crate) line_basis: Vec<usize>,
+    /// The step program's first trust-region row of each cable (the second
+    /// follows it).
+    pub(crate) trust_row: Vec<usize>,
+    pub(crate) row_of: Vec<usize>,
+    pub(crate) hint: Vec<usize>,
 }
 
 impl LpData {
@@ -78,6 +88,10 @@ impl LpData {
             trust: vec![0.0; m],
             radius: vec![0.0; m],
             last: vec![0.0; m],
+            line_basis: Vec::with_capacity(n),
+            trust_row: vec![usize::MAX; m],
+            row_of: vec![usize::MAX; 2 * m],
+            hint: Vec::with_capacity(n),
         }
     }
 }

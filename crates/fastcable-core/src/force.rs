@@ -235,3 +235,21 @@ pub fn catenary_solve(
         catenary::solve(g.span, g.height, l0, spec.cable, warm, options)
     }
 }
+
+/// The forces a cold [`catenary_solve`] starts from over a pulley (the
+/// catenary of the straight cable's exit); without one, its solution.
+///
+/// # Errors
+/// Those of [`catenary::solve`].
+pub(crate) fn catenary_cold_start(
+    spec: &CableSpec,
+    g: &CableGeometry,
+    l0: f64,
+    options: &SolverOptions,
+) -> Result<EndForces> {
+    if spec.pulley_radius > 0.0 {
+        pulley::cold_start(g.span, g.height, l0, spec.cable, spec.pulley_radius, options)
+    } else {
+        Ok(catenary::solve(g.span, g.height, l0, spec.cable, None, options)?.forces)
+    }
+}

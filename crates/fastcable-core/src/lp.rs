@@ -53,6 +53,35 @@ impl LpScratch {
             dual_c: Vec::new(),
         }
     }
+
+    /// The last call's optimal basis: for [`maximise_free`], the n rows
+    /// that hold as equalities at its optimum.
+    pub(crate) fn optimal_basis(&self) -> &[usize] {
+        &self.optimal
+    }
+
+    /// The last optimal basis' rows and their multipliers (the objective's
+    /// gain per unit each row's bound is relaxed): `g_B^T y = c` for the
+    /// program `g x <= h` of [`maximise_free`] (`g` row-major, n columns);
+    /// `None` where the basis is not n of its rows or is singular.
+    pub(crate) fn optimal_multipliers(&mut self, g: &[f64], c: &[f64], n: usize) -> Option<(&[usize], &[f64])> {
+        if self.optimal.len() != n || self.optimal.iter().any(|&j| (j + 1) * n > g.len()) {
+            return None;
+        }
+        let mut a = std::mem::take(&mut self.dual_a);
+        let solved = basis_multipliers(g, c, n, &self.optimal, &mut a);
+        self.y.clear();
+        self.y.extend((0..n).map(|r| a[r * (n + 1) + n]));
+        self.dual_a = a;
+        solved.then_some((&self.optimal[..], &self.y[..]))
+    }
+
+    /// Sets the basis a warm start begins from (for [`maximise_free`], n of
+    /// its rows), in place of the last call's.
+    pub(crate) fn set_warm_basis(&mut self, rows: &[usize]) {
+        self.optimal.clear();
+        self.optimal.extend_from_slice(rows);
+    }
 }
 
 /// Bound on pivots: far above what Bland's rule needs on these sizes.
@@ -256,15 +285,7 @@ fn still_optimal(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut Lp
         x.extend((0..n).map(|r| a[r * (n + 1) + n]));
         feasible(g, h, &x, p, n)
     };
-    // g_B^T y = c, the basis' rows as columns
-    let dual = primal && {
-        a.clear();
-        for r in 0..n {
-            a.extend(s.optimal.iter().map(|&j| g[j * n + r]));
-            a.push(c[r]);
-        }
-        solve_square(&mut a, n) && (0..n).all(|r| a[r * (n + 1) + n] >= 0.0)
-    };
+    let dual = primal && basis_multipliers(g, c, n, &s.optimal, &mut a) && (0..n).all(|r| a[r * (n + 1) + n] >= 0.0);
     s.dual_a = a;
     if dual {
         std::mem::swap(&mut s.x, &mut x);
@@ -276,6 +297,18 @@ fn still_optimal(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut Lp
         s.y = x;
         None
     }
+}
+
+/// The multipliers y of the rows `basis` (n of `g`'s, n columns) at the
+/// vertex where they hold, `g_B^T y = c`, solved in `a` (n x (n + 1),
+/// row-major: y in its last column); false where singular.
+fn basis_multipliers(g: &[f64], c: &[f64], n: usize, basis: &[usize], a: &mut Vec<f64>) -> bool {
+    a.clear();
+    for r in 0..n {
+        a.extend(basis.iter().map(|&j| g[j * n + r]));
+        a.push(c[r]);
+    }
+    solve_square(a, n)
 }
 
 /// Whether `x` meets `g x <= h` to rounding.

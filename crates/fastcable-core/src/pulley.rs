@@ -331,6 +331,22 @@ pub fn solve(
     })
 }
 
+/// The forces [`solve`] starts from without a warm start (the catenary of
+/// the straight cable's exit, see [`start`]).
+///
+/// # Errors
+/// Those of [`catenary::solve`].
+pub(crate) fn cold_start(
+    span: f64,
+    height: f64,
+    l0_total: f64,
+    cable: Cable,
+    r: f64,
+    options: &SolverOptions,
+) -> Result<EndForces> {
+    Ok(start(span, height, l0_total, cable, r, None, options)?.0)
+}
+
 /// The start of a pulley solve: `warm`, or the catenary of the straight
 /// cable's exit (the tangent from A) and its free span, which the sag moves
 /// little, so Newton starts on the physical branch (a slack free span can

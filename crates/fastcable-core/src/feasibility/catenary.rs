@@ -20,7 +20,10 @@
 //! constraints: each program's optimum is a face), the margin settles while
 //! the lengths it does not depend on keep moving; once the margin has, the
 //! last steps hold those lengths and close the cables on the equilibrium.
-//! It starts from the line model's optimal distribution.
+//! It starts from the line model's optimal distribution, each cable's forces
+//! those of the catenary through its straight seed (over a pulley, through
+//! the straight cable's exit: the first step closes the rest), and its first
+//! program's simplex from the rows binding at the line model's optimum.
 //!
 //! The floor (1e-3 of the platform's weight over m, the catenary IK's) keeps
 //! every cable taut: a pose whose cables cannot all be held taut has margin
@@ -33,8 +36,8 @@ use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::{catenary_solve, CableModel};
 use crate::ik::{
-    clear_of_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, write_solution,
-    IkSolution,
+    clear_of_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates,
+    write_solution, IkSolution,
 };
 use crate::lp::{maximise_free, LpOutcome};
 use crate::model::Manipulator;
@@ -89,6 +92,7 @@ fn slp(
     if line_margin(model, q, data)?.is_none() {
         return Ok(f64::INFINITY);
     }
+    line_basis_keys(cables, &mut data.lp);
     let floor = 1e-3 * model.weight() / m as f64;
     straight_start(model, q, &mut data.ik, floor);
     let wrench = required_wrench(model);
@@ -115,8 +119,15 @@ fn slp(
         for i in 0..m {
             let (g, spec, l0) = (&s.geometry[i], &cables[i], s.state.lengths[i]);
             if iterations == 0 {
-                // The straight seed is far from every curve: solved onto them.
-                s.state.forces[i] = catenary_solve(spec, g, l0, None, &opts.cable)?.forces;
+                // The straight seed is far from every curve: the forces of
+                // the catenary through it (over a pulley, through the
+                // straight cable's exit: the step closes the rest), or in
+                // the fallback solved onto the curves.
+                s.state.forces[i] = if solved {
+                    catenary_solve(spec, g, l0, None, &opts.cable)?.forces
+                } else {
+                    crate::force::catenary_cold_start(spec, g, l0, &opts.cable)?
+                };
             }
             let (mut ev, mut r, mut free) = map_residual(spec, g, s.state.forces[i], l0);
             if solved && iterations > 0 && r.norm() > 1e-6 * g.chord {
@@ -153,22 +164,16 @@ fn slp(
             lp.tensions[i] = [low, dlow, ta, dta, tb, dtb];
         }
         let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
-        // Where the optimum is not a vertex, the cables the margin does not
-        // depend on keep moving within their trust regions (each program's
-        // optimum is a face) while the margin settles: the last step reached
-        // what its program predicted, which the one before could not improve
-        // on. The remaining steps then hold those cables' lengths and close
-        // the others' on the equilibrium (Newton on a square system).
-        if !polishing && balanced && !closed {
-            let current = (0..m)
+        // The margin of the closed cables to first order, while the steps
+        // may still settle on a face (see below).
+        let settling = (!polishing && balanced && !closed).then(|| {
+            (0..m)
                 .map(|i| {
                     let [low, _, ta, _, tb, _] = lp.tensions[i];
                     distance(low, ta.max(tb), cables[i].tension_min, cables[i].tension_max)
                 })
-                .fold(f64::INFINITY, f64::min);
-            polishing = (predicted[0] - current).abs() <= margin_tolerance
-                && (predicted[0] - predicted[1]).abs() <= margin_tolerance;
-        }
+                .fold(f64::INFINITY, f64::min)
+        });
         if closed && balanced && step_norm <= opts.length_tolerance {
             let mut margin = f64::INFINITY;
             for (i, spec) in cables.iter().enumerate() {
@@ -220,14 +225,11 @@ fn slp(
         // has a small cap, and the correction its neighbours' steps ask of
         // it may not fit), then the whole region, to keep every cable above
         // its floor.
-        let mut solved = false;
+        let mut stepped = false;
         let n = k + 1;
         if polishing {
-            lp.unit.fill(1.0);
-            affine_unknowns(lp, m);
-            lp.scratch.x.clear();
-            lp.scratch.x.resize(n, 0.0);
-            solved = true;
+            hold_free_lengths(lp, m);
+            stepped = true;
         }
         for (trust_scale, cover) in [
             (1.0, false),
@@ -254,13 +256,14 @@ fn slp(
             // Without the floor rows first: they bind only where the
             // margin sinks below a floor minus t_min, which the answer
             // then shows.
-            let mut outcome = step_lp(cables, floor, lp, iterations > 1, false);
+            let start = if iterations > 1 { Start::LastStep } else { Start::Line };
+            let mut outcome = step_lp(cables, floor, lp, start, false);
             if matches!(outcome, LpOutcome::Optimal(_)) && !above_floor(floor, lp, m) {
-                outcome = step_lp(cables, floor, lp, false, true);
+                outcome = step_lp(cables, floor, lp, Start::Cold, true);
             }
             match outcome {
                 LpOutcome::Optimal(_) => {
-                    solved = true;
+                    stepped = true;
                     break;
                 }
                 LpOutcome::Infeasible => {}
@@ -272,8 +275,31 @@ fn slp(
                 }
             }
         }
-        if !solved {
+        if !stepped {
             return Ok(f64::NEG_INFINITY);
+        }
+        // Where the optimum is not a vertex, the cables the margin does not
+        // depend on keep moving within their trust regions (each program's
+        // optimum is a face) while the margin settles: the last step reached
+        // what its program predicted, which the one before could not improve
+        // on, and this one cannot improve on it either though the trust
+        // region does not hold it back (a larger region would not raise the
+        // margin by more than the tolerance). This and the remaining steps
+        // then hold those cables' lengths and close the others' on the
+        // equilibrium (Newton on a square system). After half the steps
+        // allowed, a margin that has settled is taken as it is (far outside,
+        // the steps can creep along a curved face for long).
+        if let Some(current) = settling {
+            let now = lp.scratch.x[k];
+            let within = |a: f64, b: f64| (a - b).abs() <= margin_tolerance;
+            if within(predicted[0], current)
+                && within(predicted[0], predicted[1])
+                && (2 * iterations > opts.max_iterations
+                    || (within(now, current) && trust_region_idle(lp, n, margin_tolerance)))
+            {
+                polishing = true;
+                hold_free_lengths(lp, m);
+            }
         }
         predicted = [lp.scratch.x[k], predicted[0]];
         step_norm = 0.0;
@@ -300,11 +326,70 @@ fn slp(
     }
 }
 
+/// The step that holds the free cables' lengths (z = 0) and moves the
+/// others by the equilibrium's correction alone.
+fn hold_free_lengths(lp: &mut crate::data::LpData, m: usize) {
+    lp.unit.fill(1.0);
+    affine_unknowns(lp, m);
+    lp.scratch.x.clear();
+    lp.scratch.x.resize(m - 5, 0.0);
+}
+
+/// Whether relaxing the step program's trust region (each of its binding
+/// rows by its own bound) raises the optimal margin by at most `tolerance`:
+/// the rows' multipliers at the optimal basis times their bounds.
+fn trust_region_idle(lp: &mut crate::data::LpData, n: usize, tolerance: f64) -> bool {
+    let Some((basis, y)) = lp.scratch.optimal_multipliers(&lp.g, &lp.c, n) else {
+        return false;
+    };
+    basis.iter().zip(y).all(|(&row, &y)| {
+        let trust = lp.trust_row.iter().any(|&t| row == t || row == t + 1);
+        !trust || y * lp.h[row] <= tolerance
+    })
+}
+
+/// Where a step's linear program starts its simplex.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Start {
+    /// From an artificial basis.
+    Cold,
+    /// From the last step's optimal basis.
+    LastStep,
+    /// From the rows binding at the line model's optimum (the first step:
+    /// the sag moves the tensions, seldom which limits bind).
+    Line,
+}
+
+/// The keys (see [`crate::data::LpData`]) of the rows binding at the line
+/// model's optimum, from [`line_margin`]'s basis: its rows are each
+/// cable's lower limit, then its upper one where finite.
+fn line_basis_keys(cables: &[crate::model::CableSpec], lp: &mut crate::data::LpData) {
+    lp.line_basis.clear();
+    for &row in lp.scratch.optimal_basis() {
+        let mut r = 0;
+        for (i, spec) in cables.iter().enumerate() {
+            if row == r {
+                lp.line_basis.push(2 * i);
+                break;
+            }
+            r += 1;
+            if spec.tension_max.is_finite() {
+                if row == r {
+                    lp.line_basis.push(2 * i + 1);
+                    break;
+                }
+                r += 1;
+            }
+        }
+    }
+}
+
 /// The step's linear program in (z, s), z the free length steps over their
 /// trust regions' caps (units of one scale, whatever the radii): each
 /// cable's lower and upper limits, its floor (`with_floor`) and its trust
 /// region as rows g . (z, s) <= h, from the elimination in `lp.work`;
-/// `warm`: from the last step's optimal basis (where still feasible).
+/// the simplex from `start` (a warm start only where its basis is still
+/// feasible).
 ///
 /// Rows that cannot bind are left out: every cable's step lies within its
 /// trust radius, so no s beyond `reach`, the least of the lowest tensions'
@@ -315,7 +400,7 @@ fn step_lp(
     cables: &[crate::model::CableSpec],
     floor: f64,
     lp: &mut crate::data::LpData,
-    warm: bool,
+    start: Start,
     with_floor: bool,
 ) -> LpOutcome {
     let m = cables.len();
@@ -324,6 +409,8 @@ fn step_lp(
     affine_unknowns(lp, m);
     lp.g.clear();
     lp.h.clear();
+    lp.row_of.clear();
+    lp.row_of.resize(2 * m, usize::MAX);
     let reach = cables.iter().enumerate().fold(f64::INFINITY, |r, (i, spec)| {
         let [low, dlow, ..] = lp.tensions[i];
         r.min(low - spec.tension_min + dlow.abs() * lp.trust[i])
@@ -336,27 +423,44 @@ fn step_lp(
             lp.g.extend(row.iter().map(|c| scale * c));
             lp.g.push(s_coef);
             lp.h.push(bound - scale * e);
+            lp.h.len() - 1
         };
         // low + dlow d >= t_min + s, and >= the floor
-        push(-dlow, 1.0, low - spec.tension_min);
+        lp.row_of[2 * i] = push(-dlow, 1.0, low - spec.tension_min);
         if with_floor {
             push(-dlow, 0.0, low - floor);
         }
         // both ends' tensions + their rates d <= t_max - s (their larger is
         // the highest, where it switches ends not smooth)
-        for (t, dt) in [(ta, dta), (tb, dtb)] {
+        for (end, (t, dt)) in [(ta, dta), (tb, dtb)].into_iter().enumerate() {
             if spec.tension_max - t - dt.abs() * trust < reach {
-                push(dt, 1.0, spec.tension_max - t);
+                let r = push(dt, 1.0, spec.tension_max - t);
+                if (end == 0) == (ta >= tb) {
+                    lp.row_of[2 * i + 1] = r;
+                }
             }
         }
         // |d| <= trust
-        push(1.0, 0.0, trust);
+        lp.trust_row[i] = push(1.0, 0.0, trust);
         push(-1.0, 0.0, trust);
     }
     lp.c.clear();
     lp.c.resize(n, 0.0);
     lp.c[k] = 1.0;
     let p = lp.h.len();
+    let warm = match start {
+        Start::Cold => false,
+        Start::LastStep => true,
+        Start::Line => {
+            lp.hint.clear();
+            lp.hint.extend(lp.line_basis.iter().map(|&key| lp.row_of[key]));
+            let whole = lp.hint.len() == n && lp.hint.iter().all(|&r| r < p);
+            if whole {
+                lp.scratch.set_warm_basis(&lp.hint);
+            }
+            whole
+        }
+    };
     maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, warm)
 }
 

@@ -12,7 +12,7 @@ mod redundant;
 
 pub(crate) use catenary::free_length as free_length_of;
 pub use catenary::ik_catenary;
-pub(crate) use catenary::{above_ground, clear_of_ground, straight_start};
+pub(crate) use catenary::{clear_of_ground, straight_start};
 pub use line::ik_line;
 pub(crate) use redundant::{compliance_inverse, end_tension_rates, map_residual, tension_rates};
 
