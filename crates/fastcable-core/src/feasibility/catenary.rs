@@ -188,6 +188,7 @@ fn slp(
                 &s.active,
                 &s.state.lengths,
                 &s.state.forces,
+                Some(&s.free),
                 iterations,
                 wrench_merit(model, &residual).sqrt(),
                 out,

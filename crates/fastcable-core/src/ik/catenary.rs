@@ -207,6 +207,7 @@ fn finish(model: &Manipulator, s: &IkScratch, iterations: u32, out: &mut IkSolut
         &s.active,
         &s.state.lengths,
         &s.state.forces,
+        None,
         iterations,
         s.eval.merit.sqrt(),
         out,

@@ -51,6 +51,7 @@ pub fn ik_line(
         &s.active,
         &s.state.lengths,
         &s.state.forces,
+        None,
         iterations,
         0.0,
         out,

@@ -113,7 +113,8 @@ pub(crate) fn check_data(model: &Manipulator, data: &Data) -> Result<()> {
 
 /// Packs IK's answer: `lengths` are the total unstrained lengths from each
 /// anchor; over a pulley the exit points, wrap angles and the free spans'
-/// geometry follow (for the catenary from the free length they leave).
+/// geometry follow (for the catenary from the free length they leave:
+/// `free`'s first entries where the caller has them, else solved here).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn write_solution(
     model: &Manipulator,
@@ -122,6 +123,7 @@ pub(crate) fn write_solution(
     active: &[i8],
     lengths: &[f64],
     forces: &[EndForces],
+    free: Option<&[(f64, [f64; 3])]>,
     iterations: u32,
     residual: f64,
     out: &mut IkSolution,
@@ -149,7 +151,10 @@ pub(crate) fn write_solution(
         let r = spec.pulley_radius;
         if kind == CableModel::Catenary && r > 0.0 {
             let f = forces[i];
-            let (free, _) = pulley::free_length(f, lengths[i], spec.cable, r)?;
+            let free = match free {
+                Some(known) => known[i].0,
+                None => pulley::free_length(f, lengths[i], spec.cable, r)?.0,
+            };
             let exit = pulley::catenary_exit(f, free, spec.cable, r);
             let (span, height) = (g.span - exit.offset[0], g.height + exit.offset[1]);
             out.lengths.push(lengths[i]);

@@ -33,7 +33,7 @@ use crate::catenary::{self, EndForces, Evaluation};
 use crate::data::{Data, IkScratch};
 use crate::distribution::{self, Distribution};
 use crate::error::{CableError, Result};
-use crate::force::{catenary_map_free, catenary_map_total, catenary_solve, CableModel};
+use crate::force::{catenary_cold_start, catenary_map_free, catenary_map_total, catenary_solve, CableModel};
 use crate::geometry::{cable_geometry_into, line_geometry_into};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
@@ -165,6 +165,7 @@ pub(crate) fn ik_catenary_redundant(
         &s.active,
         &s.state.lengths,
         &s.state.forces,
+        Some(&s.free),
         iterations,
         residual_norm,
         out,
@@ -229,8 +230,12 @@ fn sqp(
             let (ev, r, free) = match evaluation {
                 Some(e) => e,
                 None => {
-                    let warm = (*iterations > 0).then_some(s.state.forces[i]);
-                    s.state.forces[i] = catenary_solve(spec, g, l0, warm, &opts.cable)?.forces;
+                    s.state.forces[i] = if *iterations == 0 && closure == Closure::Coupled {
+                        catenary_cold_start(spec, g, l0, &opts.cable)?
+                    } else {
+                        let warm = (*iterations > 0).then_some(s.state.forces[i]);
+                        catenary_solve(spec, g, l0, warm, &opts.cable)?.forces
+                    };
                     map_residual(spec, g, s.state.forces[i], l0)
                 }
             };
