@@ -137,7 +137,29 @@ pub(crate) fn eliminate6(
     basis: &mut Vec<usize>,
     what: &'static str,
 ) -> Result<()> {
-    let m = columns.len();
+    // The common cable counts with m known to the compiler (its loops
+    // unrolled).
+    match columns.len() {
+        7 => eliminate6_m(columns, 7, rhs, work, basis, what),
+        8 => eliminate6_m(columns, 8, rhs, work, basis, what),
+        9 => eliminate6_m(columns, 9, rhs, work, basis, what),
+        10 => eliminate6_m(columns, 10, rhs, work, basis, what),
+        12 => eliminate6_m(columns, 12, rhs, work, basis, what),
+        m => eliminate6_m(columns, m, rhs, work, basis, what),
+    }
+}
+
+/// [`eliminate6`] of the first `m` columns.
+#[inline(always)]
+fn eliminate6_m(
+    columns: &[Vector6<f64>],
+    m: usize,
+    rhs: &Vector6<f64>,
+    work: &mut Vec<f64>,
+    basis: &mut Vec<usize>,
+    what: &'static str,
+) -> Result<()> {
+    let columns = &columns[..m];
     let width = m + 1;
     work.clear();
     work.resize(6 * width, 0.0);

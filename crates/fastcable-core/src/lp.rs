@@ -313,6 +313,18 @@ fn basis_multipliers(g: &[f64], c: &[f64], n: usize, basis: &[usize], a: &mut Ve
 
 /// Whether `x` meets `g x <= h` to rounding.
 fn feasible(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
+    // The common sizes with n known to the compiler (its loops unrolled).
+    match n {
+        2 => meets_rows(g, h, x, p, 2),
+        3 => meets_rows(g, h, x, p, 3),
+        4 => meets_rows(g, h, x, p, 4),
+        _ => meets_rows(g, h, x, p, n),
+    }
+}
+
+/// [`feasible`]'s check.
+#[inline(always)]
+fn meets_rows(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
     (0..p).all(|j| {
         let row = &g[j * n..(j + 1) * n];
         let (v, size) = row
@@ -328,28 +340,50 @@ fn feasible(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
 /// with partial pivoting: the solution ends in the last column. False for a
 /// singular system.
 fn solve_square(a: &mut [f64], n: usize) -> bool {
+    // The common sizes with n known to the compiler (its loops unrolled).
+    match n {
+        2 => gauss_jordan(a, 2),
+        3 => gauss_jordan(a, 3),
+        4 => gauss_jordan(a, 4),
+        _ => gauss_jordan(a, n),
+    }
+}
+
+/// [`solve_square`]'s elimination.
+#[inline(always)]
+fn gauss_jordan(a: &mut [f64], n: usize) -> bool {
     let w = n + 1;
+    let Some(a) = a.get_mut(..n * w) else {
+        return false;
+    };
     for col in 0..n {
-        let Some(p) = (col..n).max_by(|&i, &j| a[i * w + col].abs().total_cmp(&a[j * w + col].abs())) else {
-            return false;
-        };
+        // The last row of the largest |entry| in the column, rows col..
+        let mut p = col;
+        let mut largest = a[col * w + col].abs();
+        for i in col + 1..n {
+            let v = a[i * w + col].abs();
+            if v >= largest {
+                (p, largest) = (i, v);
+            }
+        }
         let pivot = a[p * w + col];
         if pivot == 0.0 || !pivot.is_finite() {
             return false;
         }
-        for k in 0..w {
-            a.swap(col * w + k, p * w + k);
+        if p != col {
+            let (upper, lower) = a.split_at_mut(p * w);
+            upper[col * w..(col + 1) * w].swap_with_slice(&mut lower[..w]);
         }
-        for k in col..w {
-            a[col * w + k] /= pivot;
+        let (before, rest) = a.split_at_mut(col * w);
+        let (row, after) = rest.split_at_mut(w);
+        for v in &mut row[col..] {
+            *v /= pivot;
         }
-        for i in 0..n {
-            if i != col {
-                let f = a[i * w + col];
-                if f != 0.0 {
-                    for k in col..w {
-                        a[i * w + k] -= f * a[col * w + k];
-                    }
+        for other in before.chunks_exact_mut(w).chain(after.chunks_exact_mut(w)) {
+            let f = other[col];
+            if f != 0.0 {
+                for (o, r) in other[col..].iter_mut().zip(&row[col..]) {
+                    *o -= f * r;
                 }
             }
         }
