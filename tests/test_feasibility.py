@@ -118,6 +118,36 @@ def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
     assert np.max(np.abs(got.margin - line)) > 1.0
 
 
+def test_a_margin_reached_along_a_face_matches_scipy() -> None:
+    # Far outside (two cables near their lower limit, the margin about -37 N)
+    # the steps creep along a curved face of the feasible set before its
+    # optimal vertex: a margin that has stopped moving for two steps is not
+    # yet the optimum while the step's trust region holds it back.
+    robot = cogiro_fixed()
+    q = [
+        4.143061421930346,
+        4.885290827316874,
+        3.8956770751777503,
+        0.1496495526154,
+        0.0439089660649,
+        -0.0154469843332,
+    ]
+    got = robot.wrench_feasible(q, "catenary").margin
+    want = ref.catenary_max_margin(
+        robot.towers,
+        robot.attachments,
+        q,
+        robot.mass,
+        robot.gravity,
+        robot.ea,
+        robot.w,
+        robot.tension_min,
+        robot.tension_max,
+    )["margin"]
+    assert want < -30.0
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+
+
 @pytest.mark.parametrize(
     ("name", "cable"),
     [

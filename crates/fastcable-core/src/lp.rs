@@ -645,6 +645,39 @@ mod tests {
         }
     }
 
+    /// The binding rows' multipliers after [`maximise_free`]: on max x + y
+    /// under x + 2 y <= 4, 3 x + y <= 6 (and far bounds) the first two rows
+    /// bind with (0.4, 0.2); a warm start from a basis set by hand that is
+    /// optimal gives the cold answer, one that is not still finds it.
+    #[test]
+    fn multipliers_and_a_basis_given_by_hand() {
+        let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
+        let h = [4.0, 6.0, 10.0, 10.0];
+        let c = [1.0, 1.0];
+        let mut s = LpScratch::default();
+        assert_eq!(s.optimal_multipliers(&g, &c, 2), None);
+        let cold = maximise_free(&g, &h, &c, 4, 2, &mut s, false);
+        let (rows, y) = s.optimal_multipliers(&g, &c, 2).unwrap();
+        let mut pairs: Vec<(usize, f64)> = rows.iter().copied().zip(y.iter().copied()).collect();
+        pairs.sort_by_key(|p| p.0);
+        assert_eq!(pairs.iter().map(|p| p.0).collect::<Vec<_>>(), vec![0, 1]);
+        assert!(
+            (pairs[0].1 - 0.4).abs() < 1e-12 && (pairs[1].1 - 0.2).abs() < 1e-12,
+            "{pairs:?}"
+        );
+        for basis in [[1, 0], [2, 3], [0, 3]] {
+            let mut warm = LpScratch::default();
+            warm.set_warm_basis(&basis);
+            let out = maximise_free(&g, &h, &c, 4, 2, &mut warm, true);
+            assert_eq!(out, cold, "{basis:?}");
+            assert!(
+                (warm.x[0] - 1.6).abs() < 1e-12 && (warm.x[1] - 1.2).abs() < 1e-12,
+                "{:?}",
+                warm.x
+            );
+        }
+    }
+
     #[test]
     fn degenerate_vertices_do_not_cycle() {
         // Beale's cycling example (min -3/4 x4 + 20 x5 - 1/2 x6 + 6 x7 with
