@@ -212,6 +212,36 @@ def test_single_poses_masks_and_infinite_margins() -> None:
         assert np.isfinite(suspended.wrench_feasible([0.0, 0.0, 2.5, 0, 0, 0], cable).margin)
 
 
+@pytest.mark.parametrize("name", ["fast-40m", "cogiro-pulleys"])
+def test_a_single_pose_is_its_batch_of_one(name: str) -> None:
+    # The single-pose call (the model's own scratch state, no batch) gives
+    # the batch's values, types and errors, under the weight or a set of
+    # wrenches, with every field read in any order.
+    robot = fc.load_model("cogiro") if name == "cogiro-pulleys" else fast_limited()
+    key = "cogiro" if name.startswith("cogiro") else name
+    q = poses(np.random.default_rng(13), 12, CENTRES[key], *SPREAD[key])
+    fields = ("feasible", "margin", "status", "worst")
+    for cable in ("line", "catenary"):
+        for wrench in (None, [WIND, PULL, LIFT]):
+            batch = robot.wrench_feasible(q, cable, wrench=wrench, on_error="mask")
+            for i, p in enumerate(q):
+                if batch.status[i] != 0:
+                    with pytest.raises((ValueError, RuntimeError)):
+                        robot.wrench_feasible(p, cable, wrench=wrench)
+                    continue
+                one = robot.wrench_feasible(p, cable, wrench=wrench)
+                for f in fields[::-1] if i % 2 else fields:
+                    got, want = getattr(one, f), getattr(batch, f)[i]
+                    assert type(got) is type(want) and got.shape == ()
+                    assert got == want or (np.isnan(got) and np.isnan(want)), (cable, f, got, want)
+                assert one == robot.wrench_feasible(
+                    [p], cable, wrench=wrench, on_error="raise"
+                ).__class__(*(getattr(batch, f)[i] for f in fields))
+    with pytest.raises(ValueError, match="poses") as err:
+        robot.wrench_feasible(np.array([np.nan, 0, 2.5, 0, 0, 0]))
+    assert err.value.row == 0
+
+
 #: Wind on the platform: 120 N along x, 75 N along -y, with a moment of
 #: 9 N m about z; a downward pull of 10 kg, and a lift of as much.
 WIND = [120.0, -75.0, 0.0, 0.0, 0.0, 9.0]

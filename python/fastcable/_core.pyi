@@ -136,6 +136,15 @@ class Model:
         max_iterations: int,
         raise_errors: bool,
     ) -> tuple[_F, _F, _S]: ...
+    def wrench_margin_pose(
+        self,
+        pose: _F,
+        cable: str,
+        wrenches: _F,
+        *,
+        tolerance: float,
+        max_iterations: int,
+    ) -> tuple[float, int]: ...
     def stiffness(
         self,
         poses: _F,

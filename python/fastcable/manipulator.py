@@ -62,6 +62,9 @@ Float = npt.NDArray[np.float64]
 _R = TypeVar("_R")
 
 
+_NO_WRENCH = np.zeros((0, 6))
+
+
 def _out(a: npt.NDArray[Any], single: bool) -> npt.NDArray[Any]:
     return a[0] if single else a
 
@@ -94,6 +97,29 @@ class _FromCore:
 
     def __getstate__(self) -> dict[str, Any]:
         return {f: getattr(self, f) for f in type(self).__dataclass_fields__}  # type: ignore[attr-defined]
+
+
+class _MarginPose:
+    """The core's margin of one pose and the wrench that sets it, whose fields
+    :class:`WrenchFeasibility` reads as numpy scalars when they are read."""
+
+    __slots__ = ("_value", "_which")
+
+    def __init__(self, value: float, which: int) -> None:
+        self._value = value
+        self._which = which
+
+    @property
+    def feasible(self) -> np.bool_:
+        return np.bool_(self._value >= 0.0)
+
+    @property
+    def margin(self) -> np.float64:
+        return np.float64(self._value)
+
+    @property
+    def worst(self) -> np.intp:
+        return np.intp(self._which)
 
 
 def _single(cls: type[_R], solution: object) -> _R:
@@ -196,7 +222,7 @@ class FkResult(_FromCore):
 
 
 @dataclass(frozen=True)
-class WrenchFeasibility:
+class WrenchFeasibility(_FromCore):
     """Whether the cables can hold the platform at poses within their tension limits.
 
     Attributes
@@ -613,16 +639,23 @@ class Manipulator:
         on_error, tolerance, max_iterations
             As for :meth:`ik`.
         """
-        q, single = as_rows6(poses, "poses")
         tol, its_max = check_options(tolerance, max_iterations)
         if wrench is None:
-            loads = np.zeros((0, 6))
+            loads = _NO_WRENCH
         else:
             loads = np.ascontiguousarray(np.atleast_2d(as_float_array(wrench, "wrench")))
             if loads.ndim != 2 or loads.shape[1] != 6 or loads.shape[0] == 0:
                 raise invalid("wrench", loads.shape, "must have shape (6,) or (k, 6), k >= 1")
             if not np.all(np.isfinite(loads)):
                 raise invalid("wrench", loads.tolist(), "must be finite")
+        if on_error == "raise":
+            pose = as_row(poses, "poses", 6)
+            if pose is not None:
+                value, which = self._core.wrench_margin_pose(
+                    pose, check_cable(cable), loads, tolerance=tol, max_iterations=its_max
+                )
+                return _single(WrenchFeasibility, _MarginPose(value, which))
+        q, single = as_rows6(poses, "poses")
         margin, worst, status = self._core.wrench_margin(
             q,
             check_cable(cable),

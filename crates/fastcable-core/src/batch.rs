@@ -480,16 +480,9 @@ pub fn wrench_margin_batch(
         2,
         || (Data::new(model), IkSolution::new(model)),
         |(data, out), i, row| {
-            let mut worst = (f64::INFINITY, 0);
-            for (k, (loaded, free)) in loads.iter().enumerate() {
-                data.reset();
-                let margin = feasibility::wrench_margin(loaded, free, kind, &poses[i], data, opts, out)?;
-                if margin < worst.0 || k == 0 {
-                    worst = (margin, k);
-                }
-            }
-            row[0] = worst.0;
-            row[1] = worst.1 as f64;
+            let (margin, worst) = feasibility::worst_margin(&loads, kind, &poses[i], data, opts, out)?;
+            row[0] = margin;
+            row[1] = worst as f64;
             Ok(Report::default())
         },
     ))

@@ -14,8 +14,8 @@ use std::sync::Mutex;
 
 use fastcable_core::batch::{self, Report, Rows};
 use fastcable_core::{
-    catenary, fk, ik, Cable, CableError, CableModel, CableSpec, Data, Distribution, FkSolution, IkSolution,
-    KinematicsOptions, Manipulator, Pose,
+    catenary, feasibility, fk, ik, Cable, CableError, CableModel, CableSpec, Data, Distribution, FkSolution,
+    IkSolution, KinematicsOptions, Manipulator, Pose,
 };
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -449,6 +449,10 @@ pub(crate) struct Model {
     pub(crate) inner: Manipulator,
     /// The scratch state of its single-pose calls.
     scratch: Mutex<Scratch>,
+    /// The robot under its weight alone with its copy without tension
+    /// limits (the wrench margin's loads; empty if they could not be built,
+    /// which each call then reports).
+    weight_only: Vec<(Manipulator, Manipulator)>,
 }
 
 /// One solve's scratch state and outputs.
@@ -471,7 +475,12 @@ impl Scratch {
 impl Model {
     fn wrap(inner: Manipulator) -> Self {
         let scratch = Mutex::new(Scratch::new(&inner));
-        Self { inner, scratch }
+        let weight_only = feasibility::loads(&inner, &[]).unwrap_or_default();
+        Self {
+            inner,
+            scratch,
+            weight_only,
+        }
     }
 
     /// `f` on the model's own scratch state, or on a fresh one while another
@@ -839,6 +848,41 @@ impl Model {
             .try_into()
             .map_err(|_| PyRuntimeError::new_err("margin rows have two blocks"))?;
         Ok((margin.reshape([q.len()])?, worst.reshape([q.len()])?, status))
+    }
+
+    /// The wrench-feasibility margin (N) of one pose (6,) under `wrenches`
+    /// (k, 6; none: the weight alone) and the index of the one that sets it,
+    /// on the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0).
+    #[pyo3(signature = (pose, cable, wrenches, *, tolerance, max_iterations))]
+    fn wrench_margin_pose(
+        &self,
+        py: Python<'_>,
+        pose: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        wrenches: PyReadonlyArray2<'_, f64>,
+        tolerance: f64,
+        max_iterations: u32,
+    ) -> PyResult<(f64, usize)> {
+        let kind = parse_model(cable)?;
+        let q: Pose = row_of(&pose, "poses")?;
+        let opts = options(tolerance, max_iterations, "min_norm")?;
+        let given: Vec<Vector6<f64>> = rows6(&wrenches, "wrench")?
+            .iter()
+            .map(|w| Vector6::from_column_slice(w))
+            .collect();
+        let built;
+        let loads = if given.is_empty() && !self.weight_only.is_empty() {
+            &self.weight_only
+        } else {
+            built = feasibility::loads(&self.inner, &given).map_err(|e| to_pyerr(py, &e, None))?;
+            &built
+        };
+        self.with_scratch(|s| {
+            let Scratch { data, ik: out, .. } = s;
+            py.detach(|| feasibility::worst_margin(loads, kind, &q, data, &opts, out))
+                .map_err(|e| to_pyerr(py, &e, Some(0)))
+        })
     }
 
     /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and

@@ -69,6 +69,31 @@ pub fn loads(model: &Manipulator, wrenches: &[Vector6<f64>]) -> Result<Vec<(Mani
         .collect()
 }
 
+/// The smallest margin at pose `q` over `loads` (see [`loads`]: each loaded
+/// robot with its [`without_limits`] copy), and the index of the load that
+/// sets it (the first of equal ones); `data` is reset before each.
+///
+/// # Errors
+/// Those of [`wrench_margin`].
+pub fn worst_margin(
+    loads: &[(Manipulator, Manipulator)],
+    kind: CableModel,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+) -> Result<(f64, usize)> {
+    let mut worst = (f64::INFINITY, 0);
+    for (k, (loaded, free)) in loads.iter().enumerate() {
+        data.reset();
+        let margin = wrench_margin(loaded, free, kind, q, data, opts, out)?;
+        if margin < worst.0 || k == 0 {
+            worst = (margin, k);
+        }
+    }
+    Ok(worst)
+}
+
 /// The smallest distance of tensions (lowest, highest) inside their limits.
 pub(crate) fn distance(low: f64, high: f64, t_min: f64, t_max: f64) -> f64 {
     (low - t_min).min(t_max - high)
