@@ -10,6 +10,8 @@ times in one run, side by side:
 * single calls: ``robot.ik(q)``, ``robot.fk(l, guess=q_prev)``, per call;
 * the tracker: ``trk.ik(q, out=...)``, ``trk.fk(l, out=...)`` (FK from the
   previous pose), per call;
+* the wrench-feasibility margin with limits of 300-1100 N, both cable
+  models, as a batch and as single calls ``robot.wrench_feasible(q)``;
 * one cable: ``fc.catenary_forces`` of Python floats against MoorPy's
   ``catenary`` on the same cable, and the batch per cable;
 * a scipy formulation of the catenary IK (``tests/reference.py``, the 18
@@ -36,6 +38,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Literal
 
 os.environ["RAYON_NUM_THREADS"] = "1"  # the batch figures are one core's
 os.environ.setdefault("PYTHONBREAKPOINT", "0")  # MoorPy calls breakpoint() on some error paths
@@ -168,12 +171,36 @@ def main() -> None:
         ("catenary FK, default start", batch_fk0, single_fk0, per_call(track_fk0, 2000, reps))
     )
 
+    # the wrench-feasibility margin with tension limits (no tracker)
+    limited = fc.fast_model(tension_min=300.0, tension_max=1100.0)
+    kinds: tuple[Literal["catenary", "line"], ...] = ("catenary", "line")
+    for kind in kinds:
+
+        def batch_margin_pass(c: Literal["catenary", "line"] = kind) -> None:
+            limited.wrench_feasible(poses[:chunk], c)
+
+        def single_margin_pass(c: Literal["catenary", "line"] = kind) -> None:
+            for q in rows_q:
+                limited.wrench_feasible(q, c)
+
+        batch_margin = per_call(batch_margin_pass, chunk, reps)
+
+        rows.append(
+            (
+                f"{kind} wrench margin, 300-1100 N",
+                batch_margin,
+                per_call(single_margin_pass, n, reps),
+                float("nan"),
+            )
+        )
+
     print(f"FAST 40 m, {n} trajectory poses, one core; time per pose (us), median of {reps} passes")
     print(f"{'':38s} {'batch':>8s} {'single call':>12s} {'tracker':>8s}   over the batch")
     for name, b, s, t in rows:
+        tracker = "" if np.isnan(t) else f", tracker +{(t - b) * us:.2f}"
         print(
             f"{name:38s} {b * us:8.2f} {s * us:12.2f} {t * us:8.2f}   "
-            f"single +{(s - b) * us:.2f}, tracker +{(t - b) * us:.2f}"
+            f"single +{(s - b) * us:.2f}{tracker}"
         )
 
     gc.disable()  # a collection inside a timed call would be Python's latency, not ours
