@@ -78,6 +78,23 @@ def linprog_margin(robot: fc.Manipulator, q, external=None) -> float:
     return float(res.x[m])
 
 
+def reference_margin(robot: fc.Manipulator, q) -> float:
+    """The catenary margin of a robot on fixed anchors by the scipy reference."""
+    return float(
+        ref.catenary_max_margin(
+            robot.towers,
+            robot.attachments,
+            q,
+            robot.mass,
+            robot.gravity,
+            robot.ea,
+            robot.w,
+            robot.tension_min,
+            robot.tension_max,
+        )["margin"]
+    )
+
+
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_line_margin_matches_scipy_linprog(name: str) -> None:
     robot = ROBOTS[name]()
@@ -94,22 +111,7 @@ def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
     robot = cogiro_fixed()
     q = poses(np.random.default_rng(9), 24, CENTRES["cogiro"], *SPREAD["cogiro"])
     got = robot.wrench_feasible(q, "catenary")
-    want = np.array(
-        [
-            ref.catenary_max_margin(
-                robot.towers,
-                robot.attachments,
-                p,
-                robot.mass,
-                robot.gravity,
-                robot.ea,
-                robot.w,
-                robot.tension_min,
-                robot.tension_max,
-            )["margin"]
-            for p in q
-        ]
-    )
+    want = np.array([reference_margin(robot, p) for p in q])
     np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
     # both signs occur: a margin below zero is how far the limits are missed
     assert (want > 1.0).any() and (want < -1.0).any()
@@ -133,17 +135,7 @@ def test_a_margin_reached_along_a_face_matches_scipy() -> None:
         -0.0154469843332,
     ]
     got = robot.wrench_feasible(q, "catenary").margin
-    want = ref.catenary_max_margin(
-        robot.towers,
-        robot.attachments,
-        q,
-        robot.mass,
-        robot.gravity,
-        robot.ea,
-        robot.w,
-        robot.tension_min,
-        robot.tension_max,
-    )["margin"]
+    want = reference_margin(robot, q)
     assert want < -30.0
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
 

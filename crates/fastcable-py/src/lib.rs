@@ -493,6 +493,14 @@ impl Model {
     }
 }
 
+/// External wrenches (k, 6) as vectors.
+fn wrench_rows(a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector6<f64>>> {
+    Ok(rows6(a, "wrench")?
+        .iter()
+        .map(|w| Vector6::from_column_slice(w))
+        .collect())
+}
+
 /// A pose (6,) or a length set (m,) from a 1-D float64 array.
 pub(crate) fn row_of<const N: usize>(a: &PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<[f64; N]> {
     slice(a, name)?
@@ -834,10 +842,7 @@ impl Model {
     ) -> PyResult<(Array1<'py>, Array1<'py>, Bound<'py, PyArray1<i8>>)> {
         let kind = parse_model(cable)?;
         let q = rows6(&poses, "poses")?;
-        let loads: Vec<Vector6<f64>> = rows6(&wrenches, "wrench")?
-            .iter()
-            .map(|w| Vector6::from_column_slice(w))
-            .collect();
+        let loads = wrench_rows(&wrenches)?;
         let opts = options(tolerance, max_iterations, "min_norm")?;
         let model = &self.inner;
         let rows = py
@@ -867,10 +872,7 @@ impl Model {
         let kind = parse_model(cable)?;
         let q: Pose = row_of(&pose, "poses")?;
         let opts = options(tolerance, max_iterations, "min_norm")?;
-        let given: Vec<Vector6<f64>> = rows6(&wrenches, "wrench")?
-            .iter()
-            .map(|w| Vector6::from_column_slice(w))
-            .collect();
+        let given = wrench_rows(&wrenches)?;
         let built;
         let loads = if given.is_empty() && !self.weight_only.is_empty() {
             &self.weight_only
