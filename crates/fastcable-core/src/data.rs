@@ -63,11 +63,11 @@ pub(crate) struct LpData {
     /// cable i's lower limit, 2 i + 1 for its upper one), the step program's
     /// row of each key (`usize::MAX` where left out) and the mapped basis.
     pub(crate) line_basis: Vec<usize>,
+    pub(crate) row_of: Vec<usize>,
+    pub(crate) hint: Vec<usize>,
     /// The step program's first trust-region row of each cable (the second
     /// follows it).
     pub(crate) trust_row: Vec<usize>,
-    pub(crate) row_of: Vec<usize>,
-    pub(crate) hint: Vec<usize>,
 }
 
 impl LpData {
@@ -89,9 +89,9 @@ impl LpData {
             radius: vec![0.0; m],
             last: vec![0.0; m],
             line_basis: Vec::with_capacity(n),
-            trust_row: vec![usize::MAX; m],
             row_of: vec![usize::MAX; 2 * m],
             hint: Vec::with_capacity(n),
+            trust_row: vec![usize::MAX; m],
         }
     }
 }
