@@ -827,6 +827,29 @@ def test_stiffness_batch(robot):
     assert w.shape == (len(POSES), 6)
 
 
+@pytest.mark.parametrize("name", ["fast-40m", "cogiro"])
+def test_single_pose_stiffness_is_its_batch_of_one(name):
+    # One pose (the model's own scratch state, no batch) gives the batch's
+    # bits, with or without lengths, in both bases, and its errors as row 0.
+    robot = fc.load_model(name)
+    q = np.array(
+        [0.2, -0.1, 8.9, 0.01, -0.02, 0.03]
+        if name == "fast-40m"
+        else [0.5, -0.3, 2.2, 0.02, -0.01, 0.03]
+    )
+    for cable in ("catenary", "line"):
+        lengths = robot.ik(q, cable).lengths
+        for basis in ("euler", "twist"):
+            batch = robot.stiffness(q[None], cable, lengths=lengths[None], basis=basis)[0]
+            np.testing.assert_array_equal(
+                robot.stiffness(q, cable, lengths=lengths, basis=basis), batch
+            )
+            np.testing.assert_array_equal(robot.stiffness(q, cable, basis=basis), batch)
+    with pytest.raises(ValueError, match="lengths") as err:
+        robot.stiffness(q, lengths=np.full(robot.n_cables, -1.0))
+    assert err.value.row == 0
+
+
 # ---------------------------------------------------------------------------
 # Batches, threads, trajectories
 # ---------------------------------------------------------------------------

@@ -145,6 +145,14 @@ class Model:
         tolerance: float,
         max_iterations: int,
     ) -> tuple[float, int]: ...
+    def stiffness_pose(
+        self,
+        pose: _F,
+        lengths: _F,
+        cable: str,
+        *,
+        tolerance: float,
+    ) -> _F: ...
     def stiffness(
         self,
         poses: _F,

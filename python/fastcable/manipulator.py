@@ -711,10 +711,22 @@ class Manipulator:
         tolerance : float
             Relative tolerance of the cable equations.
         """
-        q, single = as_rows6(poses, "poses")
         tol, _ = check_options(tolerance, 60)
         if basis not in ("euler", "twist"):
             raise invalid("basis", basis, 'must be "euler" or "twist"')
+        if on_error == "raise":
+            pose = as_row(poses, "poses", 6)
+            if pose is not None:
+                if lengths is None:
+                    row: Float | None = self.ik(pose, cable, tolerance=tol).lengths
+                else:
+                    row = as_row(lengths, "lengths", self.n_cables)
+                if row is not None:
+                    k1 = self._core.stiffness_pose(pose, row, check_cable(cable), tolerance=tol)
+                    if basis == "twist":
+                        k1[:, 3:] = _to_twist(k1[None], pose[None])[0]
+                    return k1
+        q, single = as_rows6(poses, "poses")
         if lengths is None:
             ik = self.ik(q, cable, on_error=on_error, tolerance=tol)
             lengths_2d = np.atleast_2d(ik.lengths)
@@ -728,9 +740,7 @@ class Manipulator:
             raise_errors=raise_errors(on_error),
         ).reshape(-1, 6, 6)
         if basis == "twist":
-            k[:, :, 3:] = np.einsum(
-                "nij,njk->nik", k[:, :, 3:], np.linalg.inv(euler_rates_to_rotation(q))
-            )
+            k[:, :, 3:] = _to_twist(k, q)
         return _out(k, single)
 
     def parameter_jacobian(
@@ -802,6 +812,15 @@ class Manipulator:
             raise_errors=raise_errors(on_error),
         )
         return _out(w, single)
+
+
+def _to_twist(k: Float, poses: Float) -> Float:
+    """The angle columns of stiffness matrices ``k`` (n, 6, 6) at ``poses``
+    (n, 6) in the small rotation vector's basis: K[:, :, 3:] E^-1 (n, 6, 3)."""
+    result: Float = np.einsum(
+        "nij,njk->nik", k[:, :, 3:], np.linalg.inv(euler_rates_to_rotation(poses))
+    )
+    return result
 
 
 def euler_rates_to_rotation(poses: npt.ArrayLike) -> Float:

@@ -887,6 +887,35 @@ impl Model {
         })
     }
 
+    /// The stiffness matrix (6, 6) at one pose (6,) with its lengths (m,),
+    /// on the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0).
+    #[pyo3(signature = (pose, lengths, cable, *, tolerance))]
+    fn stiffness_pose<'py>(
+        &self,
+        py: Python<'py>,
+        pose: PyReadonlyArray1<'py, f64>,
+        lengths: PyReadonlyArray1<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let q: Pose = row_of(&pose, "poses")?;
+        let l = slice(&lengths, "lengths")?;
+        let mut opts = options(tolerance, KinematicsOptions::default().max_iterations, "min_norm")?;
+        opts.cable.tolerance = tolerance;
+        let k = self
+            .with_scratch(|s| {
+                py.detach(|| {
+                    s.data.reset();
+                    fastcable_core::stiffness::stiffness(model, kind, &q, l, &mut s.data, &opts)
+                })
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+        PyArray1::from_slice(py, k.as_flattened()).reshape([6, 6])
+    }
+
     /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and
     /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead. The
     /// cables' solves close to `tolerance` of their chords; failed rows raise
