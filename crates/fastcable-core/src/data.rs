@@ -36,6 +36,8 @@ pub struct Data {
     pub(crate) multipliers: Option<Vector6<f64>>,
     /// The wrench-feasibility LP's problem and tableau.
     pub(crate) lp: LpData,
+    /// The modes' eigensolver's storage, kept for the next call.
+    pub(crate) eigen: crate::dynamics::EigenScratch,
 }
 
 /// The wrench-feasibility programs' data: the LP's rows g x <= h and
@@ -299,6 +301,7 @@ impl Data {
             },
             multipliers: None,
             lp: LpData::sized(m),
+            eigen: crate::dynamics::EigenScratch::default(),
         }
     }
 

@@ -138,6 +138,58 @@ impl Arrow {
         (k, m)
     }
 
+    /// Writes into `out` the congruent pencil with M = I: coordinates
+    /// y = L^T x with M = L L^T (each node's sqrt(mass), the platform's 6x6
+    /// Cholesky factor). Its K keeps the arrowhead structure and its
+    /// eigenvalues are the same; a Lanczos basis in it needs no mass
+    /// products and Euclidean dot products.
+    ///
+    /// # Errors
+    /// [`CableError::Singular`] when a node's mass is not positive or the
+    /// platform's mass matrix is not positive definite.
+    pub(crate) fn standardise_into(&self, out: &mut Arrow) -> Result<Scaling> {
+        let singular = || CableError::Singular {
+            what: "the mass matrix",
+        };
+        let linv = match &self.hub {
+            Some((k, m)) => {
+                let l = m.cholesky().ok_or_else(singular)?.l();
+                let linv = l.try_inverse().ok_or_else(singular)?;
+                out.hub = Some((linv * k * linv.transpose(), Matrix6::identity()));
+                Some(linv)
+            }
+            None => {
+                out.hub = None;
+                None
+            }
+        };
+        out.chains.resize_with(self.chains.len(), Chain::default);
+        let mut nodes = Vec::with_capacity(self.dim() / 3);
+        for (c, o) in self.chains.iter().zip(out.chains.iter_mut()) {
+            if c.mass.iter().any(|&m| m.is_nan() || m <= 0.0) {
+                return Err(singular());
+            }
+            let at = nodes.len();
+            nodes.extend(c.mass.iter().map(|m| 1.0 / m.sqrt()));
+            let s = &nodes[at..];
+            o.diag.clear();
+            o.diag.extend(c.diag.iter().zip(s).map(|(d, si)| d * (si * si)));
+            o.upper.clear();
+            o.upper
+                .extend(c.upper.iter().enumerate().map(|(k, u)| u * (s[k] * s[k + 1])));
+            o.hub = match &linv {
+                Some(linv) => c.hub * linv.transpose() * s[0],
+                None => c.hub,
+            };
+            o.mass.clear();
+            o.mass.resize(s.len(), 1.0);
+        }
+        Ok(Scaling {
+            hub: linv.map(|l| l.transpose()),
+            nodes,
+        })
+    }
+
     /// The block factorisation of K - sigma M, with the number of its
     /// negative eigenvalues (Sylvester's law of inertia: the number of
     /// eigenvalues of the pencil below sigma).
@@ -147,18 +199,27 @@ impl Arrow {
     pub(crate) fn factor(&self, sigma: f64, out: &mut Factor) -> Result<()> {
         out.negatives = 0;
         out.inverses.resize(self.chains.len(), Vec::new());
+        out.gains.resize(self.chains.len(), Vec::new());
+        out.hub_gains.resize(self.chains.len(), Matrix3x6::zeros());
         let mut schur = match &self.hub {
             Some((k, m)) => k - m * sigma,
             None => Matrix6::zeros(),
         };
-        for (c, inv) in self.chains.iter().zip(out.inverses.iter_mut()) {
+        let chains = self
+            .chains
+            .iter()
+            .zip(out.inverses.iter_mut())
+            .zip(out.gains.iter_mut());
+        for (((c, inv), gain), hub_gain) in chains.zip(out.hub_gains.iter_mut()) {
             let n = c.len();
             inv.resize(n, Matrix3::zeros());
+            gain.resize(n - 1, Matrix3::zeros());
             let mut d = c.diag[n - 1] - Matrix3::identity() * (sigma * c.mass[n - 1]);
             for k in (0..n).rev() {
                 if k + 1 < n {
                     let u = &c.upper[k];
-                    d = c.diag[k] - Matrix3::identity() * (sigma * c.mass[k]) - u * inv[k + 1] * u.transpose();
+                    gain[k] = u * inv[k + 1];
+                    d = c.diag[k] - Matrix3::identity() * (sigma * c.mass[k]) - gain[k] * u.transpose();
                 }
                 out.negatives += negatives3(&d);
                 inv[k] = d.try_inverse().ok_or(CableError::Singular {
@@ -166,7 +227,8 @@ impl Arrow {
                 })?;
             }
             if self.hub.is_some() {
-                schur -= c.hub.transpose() * inv[0] * c.hub;
+                *hub_gain = inv[0] * c.hub;
+                schur -= c.hub.transpose() * *hub_gain;
             }
         }
         if self.hub.is_some() {
@@ -187,34 +249,74 @@ impl Arrow {
             Vector6::zeros()
         };
         // Eliminate each chain from its fixed end towards the platform.
-        for ((c, inv), at) in self.chains.iter().zip(&f.inverses).zip(self.offsets()) {
+        let chains = self.chains.iter().zip(&f.gains).zip(&f.hub_gains);
+        for (((c, gain), hub_gain), at) in chains.zip(self.offsets()) {
+            let mut next = v3(b, at + 3 * (c.len() - 1));
             for k in (0..c.len() - 1).rev() {
-                let y = v3(b, at + 3 * k) - c.upper[k] * (inv[k + 1] * v3(b, at + 3 * k + 3));
-                put3(b, at + 3 * k, &y);
+                next = v3(b, at + 3 * k) - gain[k] * next;
+                put3(b, at + 3 * k, &next);
             }
             if self.hub.is_some() {
-                rh -= c.hub.tr_mul(&(inv[0] * v3(b, at)));
+                rh -= hub_gain.tr_mul(&next);
             }
         }
         let xh = f.schur * rh;
         if self.hub.is_some() {
             b[..6].copy_from_slice(xh.as_slice());
         }
-        for ((c, inv), at) in self.chains.iter().zip(&f.inverses).zip(self.offsets()) {
-            let mut prev = inv[0] * (v3(b, at) - c.hub * xh);
+        // x_k = D_k^-1 y_k - G_{k-1}^T x_{k-1}, as D_k^-1 U_{k-1}^T = G_{k-1}^T.
+        let chains = self.chains.iter().zip(&f.inverses).zip(&f.gains).zip(&f.hub_gains);
+        for ((((c, inv), gain), hub_gain), at) in chains.zip(self.offsets()) {
+            let mut prev = inv[0] * v3(b, at);
+            if self.hub.is_some() {
+                prev -= hub_gain * xh;
+            }
             put3(b, at, &prev);
             for k in 1..c.len() {
-                prev = inv[k] * (v3(b, at + 3 * k) - c.upper[k - 1].tr_mul(&prev));
+                prev = inv[k] * v3(b, at + 3 * k) - gain[k - 1].tr_mul(&prev);
                 put3(b, at + 3 * k, &prev);
             }
         }
     }
 }
 
-/// A factorisation of K - sigma M.
+/// The map x = L^-T y back from [`Arrow::standardised`]'s coordinates.
+#[derive(Debug, Clone)]
+pub(crate) struct Scaling {
+    /// L^-T of the platform's mass matrix.
+    hub: Option<Matrix6<f64>>,
+    /// 1 / sqrt(mass) of each node, in vector order.
+    nodes: Vec<f64>,
+}
+
+impl Scaling {
+    /// `y` (standardised coordinates) to x in place.
+    pub(crate) fn restore(&self, y: &mut [f64]) {
+        let at = match &self.hub {
+            Some(lt) => {
+                let x = lt * Vector6::from_column_slice(&y[..6]);
+                y[..6].copy_from_slice(x.as_slice());
+                6
+            }
+            None => 0,
+        };
+        for (node, s) in y[at..].chunks_exact_mut(3).zip(&self.nodes) {
+            node.iter_mut().for_each(|v| *v *= s);
+        }
+    }
+}
+
+/// A factorisation of K - sigma M: each chain eliminated from its fixed end,
+/// D_k = K_kk - sigma m_k - G_k U_k^T with the gains G_k = U_k D_(k+1)^-1,
+/// then the platform's Schur complement.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Factor {
+    /// D_k^-1 of each chain's nodes.
     inverses: Vec<Vec<Matrix3<f64>>>,
+    /// G_k, k = 0..n-1.
+    gains: Vec<Vec<Matrix3<f64>>>,
+    /// D_0^-1 times the chain's coupling to the platform.
+    hub_gains: Vec<Matrix3x6<f64>>,
     schur: Matrix6<f64>,
     /// The number of negative eigenvalues of K - sigma M.
     pub(crate) negatives: usize,

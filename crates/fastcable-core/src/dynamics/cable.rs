@@ -93,8 +93,9 @@ fn one_cable(
     system.equilibrium(opts.statics_tolerance, tension, 1.0, 200, &mut lin)?;
     let dim = lin.arrow.dim();
     let mut want = (2 * n + 2).min(dim);
+    let mut scratch = eigen::Scratch::default();
     loop {
-        let pairs = eigen::lowest(&lin.arrow, want)?;
+        let pairs = eigen::lowest(&lin.arrow, want, &mut scratch)?;
         let (mut inside, mut outside) = (Vec::new(), Vec::new());
         for (c, &lambda) in pairs.values.iter().enumerate() {
             let phi = pairs.vectors.column(c);

@@ -1,10 +1,11 @@
 //! The lowest eigenpairs of the pencil K phi = lambda M phi of an [`Arrow`]
 //! (K, M symmetric positive definite).
 //!
-//! Shift-invert block Lanczos: the Krylov space of (K^-1 M) from a block of
-//! pseudo-random vectors, M-orthonormal with full reorthogonalisation (two
-//! passes of classical Gram-Schmidt), and Rayleigh-Ritz on its projection.
-//! The largest eigenvalues 1/lambda of K^-1 M are the lowest modes, well
+//! Shift-invert block Lanczos on the congruent pencil with M = I
+//! ([`Arrow::standardised`]): the Krylov space of K^-1 from a block of
+//! pseudo-random vectors, orthonormal with full reorthogonalisation (classical
+//! Gram-Schmidt, twice where needed), and Rayleigh-Ritz on its projection.
+//! The largest eigenvalues 1/lambda of K^-1 are the lowest modes, well
 //! separated from the cables' axial modes, so a space of a few times the
 //! wanted count converges them. A single Krylov vector cannot find more
 //! copies of an eigenvalue than the block holds, so the answer is
@@ -15,6 +16,8 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::arrow::{Arrow, Factor, Which};
+use super::krylov::{dot, Basis, BLOCK};
+use super::projection::Projection;
 use crate::error::{CableError, Result};
 
 /// Eigenpairs, ascending, the vectors M-orthonormal (columns).
@@ -26,97 +29,80 @@ pub(crate) struct Eigenpairs {
 
 /// Systems this small go to the dense solver.
 const DENSE_BELOW: usize = 60;
-/// Krylov vectors added per step.
-const BLOCK: usize = 4;
-/// A Ritz pair is converged when its residual |K^-1 M phi - theta phi|_M is
+/// A Ritz pair is converged when its residual |K^-1 phi - theta phi| is
 /// below this times theta.
 const RESIDUAL: f64 = 1e-8;
+/// The shift, as a fraction of the pilot's estimate of the lowest
+/// eigenvalue (an upper bound, here about 20% high).
+const SHIFT: f64 = 0.7;
 
-/// A deterministic pseudo-random sequence in (-1, 1) (xorshift64*).
-struct Noise(u64);
-
-impl Noise {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let r = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+/// The eigensolver's storage, kept by the caller between calls (in
+/// [`crate::Data`]): allocated afresh at every call, it costs more in page
+/// faults than the arithmetic.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch {
+    vectors: Vec<Vec<f64>>,
+    images: Vec<Vec<f64>>,
+    factors: [Factor; 2],
+    standard: Arrow,
 }
 
-/// The `n` lowest eigenpairs of `a`'s pencil.
+/// The `n` lowest eigenpairs of `given`'s pencil.
 ///
 /// # Errors
 /// [`CableError::Unstable`] when K is not positive definite (the
 /// equilibrium is not stable); [`CableError::NotConverged`] when the
 /// Krylov space fills the whole system without a certificate.
-pub(crate) fn lowest(a: &Arrow, n: usize) -> Result<Eigenpairs> {
-    let dim = a.dim();
-    let mut factor = Factor::default();
-    a.factor(0.0, &mut factor)?;
-    if factor.negatives > 0 {
-        return Err(CableError::Unstable {
-            iterations: 0,
-            residual: factor.negatives as f64,
-        });
-    }
+pub(crate) fn lowest(given: &Arrow, n: usize, scratch: &mut Scratch) -> Result<Eigenpairs> {
+    let dim = given.dim();
+    let Scratch {
+        vectors,
+        images,
+        factors: [factor, spare],
+        standard: a,
+    } = scratch;
     if dim < DENSE_BELOW {
-        return dense(a, n);
+        stable(given, factor)?;
+        return dense(given, n);
     }
-    let mut noise = Noise(0x9E37_79B9_7F4A_7C15);
+    let scaling = given.standardise_into(a)?;
+    let (sigma, start) = shift(a, factor, spare, vectors, images)?;
     let max_dim = dim.min(20 * n + 16 * BLOCK);
-    let mut v: Vec<Vec<f64>> = Vec::with_capacity(max_dim + BLOCK);
-    let mut mv: Vec<Vec<f64>> = Vec::with_capacity(max_dim + BLOCK);
-    // The projection, grown as the basis grows (up to max_dim + BLOCK).
-    let mut h = DMatrix::<f64>::zeros(
-        (4 * n + 4 * BLOCK).min(max_dim) + BLOCK,
-        (4 * n + 4 * BLOCK).min(max_dim) + BLOCK,
-    );
-    let mut w = vec![0.0; dim];
-    let mut scratch = vec![0.0; dim];
-    for _ in 0..BLOCK {
-        fresh(a, &mut noise, &mut v, &mut mv, &mut w, &mut scratch);
+    let mut basis = Basis::new(dim, max_dim + BLOCK, 0x9E37_79B9_7F4A_7C15, vectors);
+    for x in &start {
+        basis.adopt(x);
+    }
+    while basis.len() < BLOCK {
+        basis.fresh();
     }
     let mut expanded = 0;
-    // Rayleigh-Ritz from a space of twice the modes wanted, then at every
-    // quarter more: each costs a dense eigensolve of the projection.
+    // Rayleigh-Ritz from a space of three times the modes wanted, then at
+    // every twelfth more: each costs a tridiagonalisation of the projection.
     let mut check = (3 * n).max(2 * BLOCK);
     let mut previous: Vec<f64> = Vec::new();
     while expanded < max_dim {
-        let stop = v.len();
-        if stop + BLOCK > h.nrows() {
-            let size = (2 * h.nrows()).min(max_dim + BLOCK).max(stop + BLOCK);
-            h = h.resize(size, size, 0.0);
+        let stop = basis.len();
+        // The images (K - sigma)^-1 v_j of the last block (M = I).
+        images.resize_with(stop - expanded, Vec::new);
+        for (w, v) in images.iter_mut().zip(&basis.v[expanded..stop]) {
+            w.clone_from(v);
+            a.solve(factor, w);
         }
-        for j in expanded..stop {
-            // w = K^-1 M v_j, orthogonalised against the basis.
-            w.copy_from_slice(&mv[j]);
-            a.solve(&factor, &mut w);
-            let recent = v.len().saturating_sub(3 * BLOCK);
-            let (scale, beta) = orthogonalise(a, &v, &mv, &mut w, &mut scratch, recent, Some((&mut h, j)));
-            if beta > 1e-10 * scale && v.len() < max_dim + BLOCK {
-                h[(v.len(), j)] = beta;
-                let inv = 1.0 / beta;
-                w.iter_mut().for_each(|x| *x *= inv);
-                scratch.iter_mut().for_each(|x| *x *= inv);
-                v.push(w.clone());
-                mv.push(scratch.clone());
-            } else if v.len() < max_dim + BLOCK && v.len() < dim {
-                // An invariant subspace is found: go on from a new direction.
-                fresh(a, &mut noise, &mut v, &mut mv, &mut w, &mut scratch);
-            }
-        }
+        basis.extend(images, expanded);
         expanded = stop;
-        if expanded >= check || v.len() == expanded {
-            check = expanded + (expanded / 6).max(BLOCK);
-            if settled(&h, expanded, n, &mut previous) {
-                if let Some(pairs) = ritz(a, &v, &h, expanded, n)? {
+        if expanded >= check || basis.len() == expanded {
+            check = expanded + (expanded / 12).max(BLOCK);
+            let mut p = Projection::new(&basis.h.view((0, 0), (expanded, expanded)).into_owned());
+            if settled(&mut p, n, &mut previous) {
+                if let Some(mut pairs) = ritz(a, &basis, &mut p, n, sigma, spare)? {
+                    for phi in pairs.vectors.as_mut_slice().chunks_exact_mut(dim) {
+                        scaling.restore(phi);
+                    }
                     return Ok(pairs);
                 }
             }
         }
-        if v.len() == expanded {
+        if basis.len() == expanded {
             break;
         }
     }
@@ -126,151 +112,80 @@ pub(crate) fn lowest(a: &Arrow, n: usize) -> Result<Eigenpairs> {
     })
 }
 
-/// Appends a pseudo-random vector, M-orthonormal to the basis.
-fn fresh(
+/// A shift sigma below the lowest eigenvalue, with the factorisation of
+/// K - sigma (M = I) left in `factor`. The shift brings the wanted
+/// eigenvalues' images 1 / (lambda - sigma) apart from the rest, so fewer
+/// Krylov vectors converge them; where the estimate overshoots, Sylvester's
+/// count says so and the shift falls back to zero.
+fn shift(
     a: &Arrow,
-    noise: &mut Noise,
-    v: &mut Vec<Vec<f64>>,
-    mv: &mut Vec<Vec<f64>>,
-    w: &mut [f64],
-    scratch: &mut [f64],
-) {
-    for _ in 0..3 {
-        w.iter_mut().for_each(|x| *x = noise.next());
-        let (scale, norm) = orthogonalise(a, v, mv, w, scratch, 0, None);
-        if norm > 1e-8 * scale {
-            w.iter_mut().for_each(|x| *x /= norm);
-            scratch.iter_mut().for_each(|x| *x /= norm);
-            v.push(w.to_vec());
-            mv.push(scratch.to_vec());
-            return;
-        }
+    factor: &mut Factor,
+    spare: &mut Factor,
+    vectors: &mut Vec<Vec<f64>>,
+    images: &mut Vec<Vec<f64>>,
+) -> Result<(f64, Vec<Vec<f64>>)> {
+    stable(a, factor)?;
+    let (lowest, start) = pilot(a, factor, vectors, images);
+    let sigma = SHIFT * lowest;
+    if sigma > 0.0 && a.factor(sigma, spare).is_ok() && spare.negatives == 0 {
+        std::mem::swap(factor, spare);
+        Ok((sigma, start))
+    } else {
+        Ok((0.0, start))
     }
 }
 
-/// Classical Gram-Schmidt of `w` against the M-orthonormal basis, adding
-/// the coefficients into column `j` of `h`; leaves M w in `mw` and returns
-/// the M-norms of `w` before and after.
-///
-/// A new Krylov vector is, in exact arithmetic, orthogonal to all but the
-/// last blocks (Lanczos' recurrence): it is first orthogonalised against the
-/// basis from `recent` on, then once against all of it to remove what
-/// rounding left, and once more only where that pass still removed most of
-/// it ("twice is enough").
-fn orthogonalise(
-    a: &Arrow,
-    v: &[Vec<f64>],
-    mv: &[Vec<f64>],
-    w: &mut [f64],
-    mw: &mut [f64],
-    recent: usize,
-    mut h: Option<(&mut DMatrix<f64>, usize)>,
-) -> (f64, f64) {
-    a.apply(Which::Mass, w, mw);
-    let before = dot(w, mw).max(0.0).sqrt();
-    let mut coef = vec![0.0; v.len()];
-    let mut pass = |from: usize, w: &mut [f64], mw: &mut [f64]| {
-        project(&mv[from..], w, &mut coef[from..]);
-        subtract(&v[from..], &coef[from..], w);
-        if let Some((h, j)) = h.as_mut() {
-            for (i, c) in coef.iter().enumerate().skip(from) {
-                h[(i, *j)] += c;
-            }
-        }
-        a.apply(Which::Mass, w, mw);
-        dot(w, mw).max(0.0).sqrt()
-    };
-    let mut norm = if recent > 0 { pass(recent, w, mw) } else { before };
+/// An estimate of the lowest eigenvalue from two block steps of Lanczos
+/// with `factor` (of K): the inverse of the largest Ritz value, an upper
+/// bound.
+fn pilot(a: &Arrow, factor: &Factor, vectors: &mut Vec<Vec<f64>>, images: &mut Vec<Vec<f64>>) -> (f64, Vec<Vec<f64>>) {
+    let mut basis = Basis::new(a.dim(), 3 * BLOCK, 0x2545_F491_4F6C_DD1D, vectors);
+    for _ in 0..BLOCK {
+        basis.fresh();
+    }
+    let mut expanded = 0;
     for _ in 0..2 {
-        let after = pass(0, w, mw);
-        let enough = after > 0.5 * norm;
-        norm = after;
-        if enough {
-            break;
+        let stop = basis.len();
+        images.resize_with(stop - expanded, Vec::new);
+        for (w, v) in images.iter_mut().zip(&basis.v[expanded..stop]) {
+            w.clone_from(v);
+            a.solve(factor, w);
         }
+        basis.extend(images, expanded);
+        expanded = stop;
     }
-    (before.max(f64::MIN_POSITIVE), norm)
+    let t = basis.h.view((0, 0), (expanded, expanded));
+    let eig = SymmetricEigen::new((t + t.transpose()) * 0.5);
+    let mut order: Vec<usize> = (0..expanded).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let y: Vec<Vec<f64>> = order[..BLOCK.min(expanded)]
+        .iter()
+        .map(|&i| eig.eigenvectors.column(i).iter().copied().collect())
+        .collect();
+    let start = basis.combine(&y);
+    let theta = order.first().map_or(0.0, |&i| eig.eigenvalues[i]);
+    (if theta > 0.0 { 1.0 / theta } else { 0.0 }, start)
 }
 
-/// `coef[i] = mv[i] . w`, four basis vectors per sweep over `w` (in
-/// fixed-width chunks the compiler vectorises).
-fn project(mv: &[Vec<f64>], w: &[f64], coef: &mut [f64]) {
-    let mut groups = mv.chunks_exact(4);
-    let mut at = 0;
-    for g in groups.by_ref() {
-        let mut s = [[0.0; 4]; 4];
-        let lanes = w
-            .chunks_exact(4)
-            .zip(g[0].chunks_exact(4))
-            .zip(g[1].chunks_exact(4))
-            .zip(g[2].chunks_exact(4))
-            .zip(g[3].chunks_exact(4));
-        for ((((x, b0), b1), b2), b3) in lanes {
-            for l in 0..4 {
-                s[0][l] += b0[l] * x[l];
-                s[1][l] += b1[l] * x[l];
-                s[2][l] += b2[l] * x[l];
-                s[3][l] += b3[l] * x[l];
-            }
-        }
-        let tail = w.len() - w.len() % 4;
-        for (c, (acc, b)) in coef[at..at + 4].iter_mut().zip(s.iter().zip(g)) {
-            let rest: f64 = w[tail..].iter().zip(&b[tail..]).map(|(x, y)| x * y).sum();
-            *c = (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest;
-        }
-        at += 4;
+/// The factorisation of K, which must be positive definite, into `factor`.
+fn stable(a: &Arrow, factor: &mut Factor) -> Result<()> {
+    a.factor(0.0, factor)?;
+    if factor.negatives > 0 {
+        return Err(CableError::Unstable {
+            iterations: 0,
+            residual: factor.negatives as f64,
+        });
     }
-    for (c, b) in coef[at..].iter_mut().zip(groups.remainder()) {
-        *c = dot(b, w);
-    }
+    Ok(())
 }
 
-/// `w -= sum_i coef[i] v[i]`, four basis vectors per sweep over `w`.
-fn subtract(v: &[Vec<f64>], coef: &[f64], w: &mut [f64]) {
-    let mut groups = v.chunks_exact(4);
-    let mut at = 0;
-    for g in groups.by_ref() {
-        let (c0, c1, c2, c3) = (coef[at], coef[at + 1], coef[at + 2], coef[at + 3]);
-        for ((((x, b0), b1), b2), b3) in w.iter_mut().zip(&g[0]).zip(&g[1]).zip(&g[2]).zip(&g[3]) {
-            *x -= c0 * b0 + c1 * b1 + c2 * b2 + c3 * b3;
-        }
-        at += 4;
-    }
-    for (c, b) in coef[at..].iter().zip(groups.remainder()) {
-        for (x, y) in w.iter_mut().zip(b) {
-            *x -= c * y;
-        }
-    }
-}
-
-/// The dot product, in four sums the compiler can keep in vector registers.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            s[k] += x[k] * y[k];
-        }
-    }
-    (s[0] + s[1]) + (s[2] + s[3]) + tail
-}
-
-/// Whether the `n` largest eigenvalues of the projection on the first
-/// `k` basis vectors moved by less than 1e-10 (relative) since the last
-/// call, which `previous` remembers.
-fn settled(h: &DMatrix<f64>, k: usize, n: usize, previous: &mut Vec<f64>) -> bool {
-    if k < n {
+/// Whether the `n` largest eigenvalues of the projection moved by less
+/// than 1e-10 (relative) since the last call, which `previous` remembers.
+fn settled(p: &mut Projection, n: usize, previous: &mut Vec<f64>) -> bool {
+    if p.len() < n {
         return false;
     }
-    let t = h.view((0, 0), (k, k));
-    let mut values: Vec<f64> = ((t + t.transpose()) * 0.5)
-        .symmetric_eigenvalues()
-        .iter()
-        .copied()
-        .collect();
-    values.sort_by(|a, b| b.total_cmp(a));
-    values.truncate(n);
+    let values: Vec<f64> = (0..n).map(|j| p.value(j)).collect();
     let still = previous.len() == values.len()
         && values
             .iter()
@@ -280,62 +195,71 @@ fn settled(h: &DMatrix<f64>, k: usize, n: usize, previous: &mut Vec<f64>) -> boo
     still
 }
 
-/// Rayleigh-Ritz on the first `k` basis vectors: the `n` lowest pairs when
-/// they are converged and certified, else `None`.
-fn ritz(a: &Arrow, v: &[Vec<f64>], h: &DMatrix<f64>, k: usize, n: usize) -> Result<Option<Eigenpairs>> {
+/// Rayleigh-Ritz on the first `k` vectors of the basis of (K - sigma)^-1
+/// (M = I), whose projection is `p`: the `n` lowest pairs when they are
+/// converged and certified, else `None`.
+fn ritz(
+    a: &Arrow,
+    basis: &Basis<'_>,
+    p: &mut Projection,
+    n: usize,
+    sigma: f64,
+    count: &mut Factor,
+) -> Result<Option<Eigenpairs>> {
+    let k = p.len();
     if k < n {
         return Ok(None);
     }
-    let t = h.view((0, 0), (k, k));
-    let t = (t + t.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(t);
-    // theta = 1 / lambda, largest first.
-    let mut order: Vec<usize> = (0..k).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-    let tail = h.view((k, 0), (v.len() - k, k));
-    let converged = |i: usize| {
-        let y = eig.eigenvectors.column(i);
-        let r = (tail * y).norm();
-        let theta = eig.eigenvalues[i];
+    // theta = 1 / (lambda - sigma), largest first.
+    let tail = basis.h.view((k, 0), (basis.len() - k, k));
+    let converged = |p: &mut Projection, j: usize| {
+        let theta = p.value(j);
+        let r = (tail * p.vector(j)).norm();
         theta > 0.0 && r <= RESIDUAL * theta
     };
-    if !order[..n].iter().all(|&i| converged(i)) {
+    if !(0..n).all(|j| converged(p, j)) {
         return Ok(None);
     }
     // The certificate's cut: after the first converged Ritz value (n-th on)
     // with a clear gap to the next one.
-    let lambda = |p: usize| 1.0 / eig.eigenvalues[order[p]];
     let mut last = n - 1;
-    while last + 1 < k && converged(order[last + 1]) && lambda(last + 1) < lambda(last) * (1.0 + 1e-6) {
+    loop {
+        if last + 1 >= k || !converged(p, last + 1) {
+            break;
+        }
+        let (here, next) = (sigma + 1.0 / p.value(last), sigma + 1.0 / p.value(last + 1));
+        if next >= here * (1.0 + 1e-6) {
+            break;
+        }
         last += 1;
     }
-    let next = if last + 1 < k { lambda(last + 1) } else { f64::INFINITY };
-    if next < lambda(last) * (1.0 + 1e-6) {
+    let lambda = |p: &mut Projection, j: usize| sigma + 1.0 / p.value(j);
+    let here = lambda(p, last);
+    let next = if last + 1 < k {
+        lambda(p, last + 1)
+    } else {
+        f64::INFINITY
+    };
+    if next < here * (1.0 + 1e-6) {
         return Ok(None);
     }
-    let cut = lambda(last) * (1.0 + 1e-7) + (next - lambda(last)).min(lambda(last)) * 1e-3;
-    let mut count = Factor::default();
-    a.factor(cut, &mut count)?;
+    let cut = here * (1.0 + 1e-7) + (next - here).min(here) * 1e-3;
+    a.factor(cut, count)?;
     if count.negatives > last + 1 {
         return Ok(None);
     }
     let dim = a.dim();
+    let y: Vec<Vec<f64>> = (0..n).map(|j| p.vector(j).iter().copied().collect()).collect();
+    let phis = basis.combine(&y);
     let mut vectors = DMatrix::zeros(dim, n);
     let mut values = Vec::with_capacity(n);
     let mut kphi = vec![0.0; dim];
-    let mut mphi = vec![0.0; dim];
-    let mut y = vec![0.0; k];
-    for (phi, &i) in vectors.as_mut_slice().chunks_exact_mut(dim).zip(&order[..n]) {
-        // phi = V y, as w -= V (-y).
-        for (yj, e) in y.iter_mut().zip(eig.eigenvectors.column(i).iter()) {
-            *yj = -e;
-        }
-        subtract(&v[..k], &y, phi);
+    for (column, phi) in vectors.as_mut_slice().chunks_exact_mut(dim).zip(&phis) {
+        column.copy_from_slice(phi);
         // The Rayleigh quotient with K itself: its error is the square of
         // the vector's, free of the factorisation's rounding in theta.
         a.apply(Which::Stiffness, phi, &mut kphi);
-        a.apply(Which::Mass, phi, &mut mphi);
-        values.push(dot(phi, &kphi) / dot(phi, &mphi));
+        values.push(dot(phi, &kphi) / dot(phi, phi));
     }
     Ok(Some(Eigenpairs { values, vectors }))
 }

@@ -28,8 +28,11 @@
 mod arrow;
 mod cable;
 mod eigen;
+pub(crate) use eigen::Scratch as EigenScratch;
+mod krylov;
 mod lumped;
 mod modes;
+mod projection;
 mod simulate;
 
 use nalgebra::{Matrix3, Vector3};

@@ -219,7 +219,7 @@ fn lumped_modes(
         &mut lin,
     )?;
     check_count(n, lin.arrow.dim())?;
-    let pairs = eigen::lowest(&lin.arrow, n)?;
+    let pairs = eigen::lowest(&lin.arrow, n, &mut data.eigen)?;
     let platform = system
         .platform
         .as_ref()
@@ -448,7 +448,7 @@ mod tests {
             let mut lin = Linearised::default();
             system.equilibrium(1e-10, model.weight(), 0.5, 50, &mut lin).unwrap();
             let dense = eigen::dense(&lin.arrow, 20).unwrap();
-            let sparse = eigen::lowest(&lin.arrow, 20).unwrap();
+            let sparse = eigen::lowest(&lin.arrow, 20, &mut eigen::Scratch::default()).unwrap();
             for (a, b) in dense.values.iter().zip(&sparse.values) {
                 assert!((a - b).abs() <= 1e-9 * a, "{a} vs {b}");
             }
