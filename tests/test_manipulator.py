@@ -11,6 +11,7 @@ platform equilibrium equations) in numpy and solving them with
 from __future__ import annotations
 
 import copy
+import itertools
 import subprocess
 import sys
 import textwrap
@@ -1084,3 +1085,37 @@ def test_rust_and_python_fast_defaults_agree(robot):
     a = native.ik(q[None], "catenary", tolerance=1e-12, max_iterations=60, raise_errors=True)
     b = robot.ik(q, "catenary")
     np.testing.assert_allclose(a[0][0], b.lengths, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("name", "cable"),
+    [
+        ("fast-40m", "catenary"),
+        ("fast-40m", "line"),
+        ("fast-500m", "catenary"),
+        ("cogiro", "catenary"),
+        ("cogiro", "line"),
+    ],
+)
+def test_fk_tolerance_is_the_pose_accuracy(name, cable):
+    """FK's tolerance is the accuracy of the answer's pose (m, rad): every
+    answer lies within it of a tight solve; a tighter one takes at least as
+    many iterations at every pose, and the loosest strictly fewer overall."""
+    robot = fc.load_model(name)
+    rng = np.random.default_rng(5)
+    n = 400
+    q = np.tile(np.asarray(robot.home), (n, 1))
+    q[:, :3] += rng.uniform(-2.0, 2.0, (n, 3))
+    q[:, 3:] += rng.uniform(-0.04, 0.04, (n, 3))
+    ik = robot.ik(q, cable, on_error="mask")
+    lengths = ik.lengths[ik.status == 0]
+    assert len(lengths) > 0.7 * n
+    tight = robot.fk(lengths, cable, tolerance=1e-13)
+    tolerances = [1e-2, 1e-4, 1e-6, 1e-9, 1e-11]
+    runs = [robot.fk(lengths, cable, tolerance=tol) for tol in tolerances]
+    for tol, run in zip(tolerances, runs, strict=True):
+        error = np.abs(run.poses - tight.poses).max(axis=1)
+        assert error.max() <= tol, (tol, error.max())
+    for loose, tighter in itertools.pairwise(runs):
+        assert np.all(tighter.iterations >= loose.iterations)
+    assert runs[0].iterations.mean() < runs[-1].iterations.mean()

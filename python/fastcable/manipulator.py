@@ -531,7 +531,7 @@ class Manipulator:
         *,
         sequence: bool = False,
         on_error: OnError = "raise",
-        tolerance: float = 1e-12,
+        tolerance: float = 1e-11,
         max_iterations: int = 60,
     ) -> FkResult:
         """Forward kinematics: where the platform hangs on cables of unstrained ``lengths``.
@@ -550,8 +550,18 @@ class Manipulator:
             previous row's solution (serial), the first from ``guess`` (one
             pose; several raise ``ValueError``). Otherwise rows are
             independent and run in parallel.
-        on_error, tolerance, max_iterations
+        on_error, max_iterations
             As for :meth:`ik`.
+        tolerance : float
+            The accuracy of the answer's pose: m for its position, rad for
+            its angles. FK stops after a full Newton step shorter than this,
+            which leaves an error far below it (the convergence is
+            quadratic), or where the statics are solved to rounding. The
+            iterates do not depend on it, so a looser tolerance takes the
+            same path and stops sooner: on FAST 40 m, 1e-2 (a centimetre)
+            takes 10.7 iterations on average, the default 12.5 (the start's
+            included; ``benches/fk_tolerance.py``). Below the rounding floor
+            the floor is what it returns.
 
         Raises
         ------

@@ -12,7 +12,12 @@ pub struct KinematicsOptions {
     /// Tolerance of the statics residual, relative to the platform weight
     /// (forces) and weight times platform radius (moments).
     pub wrench_tolerance: f64,
-    /// FK: converged when the last Newton step is below this (m and rad).
+    /// FK: the accuracy of the answer's pose (m for its position, rad for
+    /// its angles). FK stops after a full Newton step shorter than this,
+    /// which leaves an error far below it (the convergence is quadratic),
+    /// or where the statics residual is within `length_tolerance` and
+    /// `wrench_tolerance`. Looser, it stops sooner; the iterates are the
+    /// same whatever its value.
     pub step_tolerance: f64,
     /// Bound on outer Newton iterations, every stage and fallback included.
     pub max_iterations: u32,

@@ -529,6 +529,19 @@ pub(crate) fn options(tolerance: f64, max_iterations: u32, distribution: &str) -
     Ok(opts)
 }
 
+/// FK's options: `tolerance` is the accuracy of the answer's pose (m, rad),
+/// the statics solved to the default (rounding) tolerances where they are
+/// reached first.
+pub(crate) fn fk_options(tolerance: f64, max_iterations: u32) -> PyResult<KinematicsOptions> {
+    let opts = KinematicsOptions {
+        step_tolerance: tolerance,
+        max_iterations,
+        ..KinematicsOptions::default()
+    };
+    opts.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(opts)
+}
+
 /// The options of a call that evaluates the cables at given lengths: the
 /// default iterations and distribution, `tolerance` for the statics and for
 /// each cable's solve.
@@ -767,7 +780,7 @@ impl Model {
         max_iterations: u32,
     ) -> PyResult<pose::FkPose> {
         let kind = parse_model(cable)?;
-        let opts = options(tolerance, max_iterations, "min_norm")?;
+        let opts = fk_options(tolerance, max_iterations)?;
         let model = &self.inner;
         let m = model.n_cables();
         let l = slice(&lengths, "lengths")?;
@@ -834,7 +847,7 @@ impl Model {
                 g.len()
             )));
         }
-        let opts = options(tolerance, max_iterations, "min_norm")?;
+        let opts = fk_options(tolerance, max_iterations)?;
         let rows = py
             .detach(|| {
                 if sequence {

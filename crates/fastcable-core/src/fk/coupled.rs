@@ -105,6 +105,7 @@ pub(crate) fn coupled_newton(
         last_jq = Some(jq);
         let lin = dq.fixed_rows::<3>(0).amax();
         let ang = dq.fixed_rows::<3>(3).amax() / 0.2;
+        let full = lin.max(ang) <= 1.0;
         let dq = dq / lin.max(ang).max(1.0);
         let e = euler_rate_matrix(&s.pose);
         let dtheta = e * dq.fixed_rows::<3>(3);
@@ -141,6 +142,10 @@ pub(crate) fn coupled_newton(
             break;
         }
         std::mem::swap(&mut data.coupled, &mut data.coupled_trial);
+        // A full Newton step this short: the pose is within the tolerance.
+        if full && alpha == 1.0 && dq.amax() <= opts.step_tolerance {
+            data.coupled.converged = true;
+        }
     }
     if data.coupled.converged {
         return finish(model, lengths, start, last_jq, opts.max_iterations, data, opts, out);

@@ -104,7 +104,11 @@ pub(crate) fn newton(
             });
         }
         let step = (alpha * dq).amax();
-        if newton.is_some() && step <= opts.step_tolerance && ev.merit.sqrt() <= opts.wrench_tolerance {
+        // Converged: a Newton step this short where the residual is solved,
+        // or a full one (quadratic convergence leaves the pose far within
+        // the step).
+        let full = alpha == 1.0 && lin.max(ang) <= 1.0;
+        if newton.is_some() && step <= opts.step_tolerance && (full || ev.merit.sqrt() <= opts.wrench_tolerance) {
             break true;
         }
     };
