@@ -9,7 +9,7 @@ use crate::error::{CableError, Result};
 use crate::force::{catenary_map_total, CableModel};
 use crate::geometry::{cable_geometry_into, line_geometry_into, CableGeometry};
 use crate::linalg::solve6;
-use crate::model::{Manipulator, MIN_CABLES};
+use crate::model::{CableSpec, Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::pulley;
@@ -20,6 +20,7 @@ use crate::line as elastic_line;
 
 fn evaluate_ik(
     model: &Manipulator,
+    cables: &[CableSpec],
     geometry: &[CableGeometry],
     maps: &[Matrix6x2<f64>],
     s: &IkState,
@@ -33,7 +34,7 @@ fn evaluate_ik(
     // Every slice cut to n: the compiler then drops the bounds checks.
     let (maps, forces, lengths) = (&maps[..n], &s.forces[..n], &s.lengths[..n]);
     let (residual, compliance, d_length) = (&mut out.residual[..n], &mut out.compliance[..n], &mut out.d_length[..n]);
-    for (i, (g, spec)) in geometry.iter().zip(model.cables()).enumerate() {
+    for (i, (g, spec)) in geometry.iter().zip(cables).enumerate() {
         let ev = catenary_map_total(spec, forces[i], lengths[i]);
         let r = Vector2::new(ev.span - g.span, ev.height - g.height);
         let scale = g.chord;
@@ -108,12 +109,147 @@ pub fn ik_catenary(
             });
         }
     }
+    let converged = newton(model, model.cables(), s, opts)?;
+    if let Some(iterations) = converged {
+        return finish(model, s, iterations, out);
+    }
+    // The direct Newton failed. Where the line model holds the pose, follow
+    // its solution as the cables' weight grows from almost nothing to
+    // theirs: the path either reaches the pose's catenary equilibrium or
+    // ends where a cable can no longer hold its share (a fold of the path),
+    // the certificate that the pose needs that cable slack.
+    if t_min > 0.0 {
+        let iterations = opts.max_iterations;
+        return match weight_continuation(model, q, s, opts)? {
+            Continuation::Reached => finish(model, s, iterations, out),
+            Continuation::Folded { cable } => Err(CableError::SlackCable { cable, tension: 0.0 }),
+        };
+    }
+    let s = &mut data.ik;
+    // Newton stalls with some H driven towards zero where the statics want
+    // that cable slack; name the line model's slackest cable if it has one.
+    let (i_h, h_min) = s
+        .state
+        .forces
+        .iter()
+        .map(|f| f.horizontal)
+        .enumerate()
+        .fold((0, f64::INFINITY), |a, (i, x)| if x < a.1 { (i, x) } else { a });
+    let h_max = s.state.forces.iter().map(|f| f.horizontal).fold(0.0, f64::max);
+    if t_min <= 0.0 || h_min < 1e-2 * h_max {
+        let cable = if t_min <= 0.0 { worst } else { i_h };
+        return Err(CableError::SlackCable {
+            cable,
+            tension: t_min.min(0.0),
+        });
+    }
+    Err(CableError::NotConverged {
+        iterations: opts.max_iterations,
+        residual: s.eval.merit.sqrt(),
+    })
+}
+
+/// Where the weight continuation of [`weight_continuation`] ends.
+enum Continuation {
+    /// At the cables' full weight: the solution is in the scratch state.
+    Reached,
+    /// At a fold before it, where this cable holds least for its weight.
+    Folded { cable: usize },
+}
+
+/// Newton iterations a continuation step may take.
+const CONTINUATION_ITERATIONS: u32 = 20;
+
+/// Follows the six-cable catenary IK from the line model's solution (held
+/// by almost weightless cables) as the cables' weight grows to theirs, each
+/// step's Newton from the last step's solution. Sag turns each cable's pull
+/// downwards by up to its own weight, so a cable whose line tension is small
+/// for its weight sags more as the weight grows; where no equilibrium lies
+/// near the path any more (the step falls below 1e-7 of the weight: a fold,
+/// where the Jacobian is singular), that cable can hold no share of the
+/// load at the pose's full weight: the pose needs it slack.
+///
+/// # Errors
+/// [`CableError::NotConverged`] where even the weightless start does not
+/// solve; those of the Newton.
+fn weight_continuation(
+    model: &Manipulator,
+    q: &Pose,
+    s: &mut IkScratch,
+    opts: &KinematicsOptions,
+) -> Result<Continuation> {
+    let full = model.cables();
+    let mut scaled: Vec<CableSpec> = full.to_vec();
+    let weigh = |scaled: &mut [CableSpec], f: f64| {
+        for (c, o) in scaled.iter_mut().zip(full) {
+            c.cable.w = o.cable.w * f;
+        }
+    };
+    line_geometry_into(model, q, &mut s.geometry)?;
+    signed_line_tensions(model, &s.geometry, &mut s.signed)?;
+    straight_start(model, q, s, 1e-3 * model.weight());
+    let budget = KinematicsOptions {
+        max_iterations: CONTINUATION_ITERATIONS,
+        ..*opts
+    };
+    let mut f = 1e-6;
+    weigh(&mut scaled, f);
+    if newton(model, &scaled, s, &budget)?.is_none() {
+        return Err(CableError::NotConverged {
+            iterations: opts.max_iterations,
+            residual: s.eval.merit.sqrt(),
+        });
+    }
+    let mut saved = s.state.clone();
+    let mut step = 0.05;
+    while step >= 1e-7 {
+        let next = (f + step).min(1.0);
+        weigh(&mut scaled, next);
+        if newton(model, &scaled, s, &budget)?.is_some() {
+            if next >= 1.0 {
+                return Ok(Continuation::Reached);
+            }
+            f = next;
+            saved.clone_from(&s.state);
+            step = (2.0 * step).min(0.25);
+        } else {
+            s.state.clone_from(&saved);
+            step *= 0.25;
+        }
+    }
+    // The cable that holds least for its weight at the fold.
+    let cable = s
+        .state
+        .forces
+        .iter()
+        .zip(&s.geometry)
+        .zip(full)
+        .map(|((force, g), c)| force.horizontal / (c.cable.w * g.chord))
+        .enumerate()
+        .fold((0, f64::INFINITY), |a, (i, x)| if x < a.1 { (i, x) } else { a })
+        .0;
+    Ok(Continuation::Folded { cable })
+}
+
+/// The catenary IK's Newton on the state in `s` (the cables `cables`, their
+/// geometry and force maps in `s`): `Some(iterations)` once it converges,
+/// `None` where it stalls or runs out of iterations.
+///
+/// # Errors
+/// [`CableError::Singular`] for a singular cable compliance or Jacobian.
+fn newton(
+    model: &Manipulator,
+    cables: &[CableSpec],
+    s: &mut IkScratch,
+    opts: &KinematicsOptions,
+) -> Result<Option<u32>> {
+    let geometry = &s.geometry;
     let maps = &s.maps;
     let m_cables = geometry.len();
-    evaluate_ik(model, geometry, maps, &s.state, opts, &mut s.eval);
+    evaluate_ik(model, cables, geometry, maps, &s.state, opts, &mut s.eval);
     for iteration in 0..opts.max_iterations {
         if s.eval.length_ok && wrench_ok(model, &s.eval.statics, opts.wrench_tolerance) {
-            return finish(model, s, iteration, out);
+            return Ok(Some(iteration));
         }
         // Newton: dF_i = -C_i^-1 (r_i + g_i dl0_i); sum_i W_i dF_i = -S.
         // Every slice cut to n: the compiler then drops the bounds checks.
@@ -159,7 +295,7 @@ pub fn ik_catenary(
                     vertical_a: forces[i].vertical_a + alpha * step[i].1.y,
                 };
             }
-            evaluate_ik(model, geometry, maps, &s.trial, opts, &mut s.trial_eval);
+            evaluate_ik(model, cables, geometry, maps, &s.trial, opts, &mut s.trial_eval);
             if s.trial_eval.merit.is_finite() && s.trial_eval.merit < (1.0 - 1e-4 * alpha) * s.eval.merit {
                 std::mem::swap(&mut s.state, &mut s.trial);
                 std::mem::swap(&mut s.eval, &mut s.trial_eval);
@@ -173,29 +309,9 @@ pub fn ik_catenary(
         }
     }
     if s.eval.length_ok && wrench_ok(model, &s.eval.statics, opts.wrench_tolerance) {
-        return finish(model, s, opts.max_iterations, out);
+        return Ok(Some(opts.max_iterations));
     }
-    // Newton stalls with some H driven towards zero where the statics want
-    // that cable slack; name the line model's slackest cable if it has one.
-    let (i_h, h_min) = s
-        .state
-        .forces
-        .iter()
-        .map(|f| f.horizontal)
-        .enumerate()
-        .fold((0, f64::INFINITY), |a, (i, x)| if x < a.1 { (i, x) } else { a });
-    let h_max = s.state.forces.iter().map(|f| f.horizontal).fold(0.0, f64::max);
-    if t_min <= 0.0 || h_min < 1e-2 * h_max {
-        let cable = if t_min <= 0.0 { worst } else { i_h };
-        return Err(CableError::SlackCable {
-            cable,
-            tension: t_min.min(0.0),
-        });
-    }
-    Err(CableError::NotConverged {
-        iterations: opts.max_iterations,
-        residual: s.eval.merit.sqrt(),
-    })
+    Ok(None)
 }
 
 /// Packs a converged catenary IK state and checks it (see [`above_ground`]).
