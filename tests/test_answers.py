@@ -97,3 +97,63 @@ def test_slack_where_the_line_model_holds_is_confirmed_independently(robot, swee
     for i in near[:: max(1, len(near) // 6)][:6]:
         roots = _physical_roots(robot, q[i], line.tension[i])
         assert any(np.allclose(r["lengths"], cat.lengths[i], rtol=1e-8) for r in roots), i
+
+
+def heavy_ring(m: int, offset: float, dz: float, mass: float) -> fc.Manipulator:
+    """A redundant robot with FAST's heavy cables: m anchors on a 20 m circle
+    at 18 m, attachments on the platform's 0.5 m circle turned by +-offset
+    (rad) and raised by +-dz (m) in turn, a platform of `mass` (kg), limits
+    300-1400 N."""
+    cables = []
+    for i in range(m):
+        theta = 2.0 * np.pi * i / m
+        sign = 1.0 if i % 2 else -1.0
+        a = theta + sign * offset
+        cables.append(
+            {
+                "anchor_m": [20.0 * np.cos(theta), 20.0 * np.sin(theta), 18.0],
+                "attachment_m": [0.5 * np.cos(a), 0.5 * np.sin(a), sign * dz],
+            }
+        )
+    return fc.Manipulator.from_dict(
+        {
+            "model": {"name": f"heavy-ring-{m}"},
+            "platform": {"mass_kg": mass},
+            "cable": {
+                "diameter_m": 0.008,
+                "density_kg_per_m": 0.5145,
+                "youngs_modulus_pa": 1.6e11,
+                "tension_min_n": 300.0,
+                "tension_max_n": 1400.0,
+            },
+            "environment": {"gravity_m_per_s2": 9.81, "ground_z_m": 0.0},
+            "solver": {"home_pose": [0.0, 0.0, 9.0, 0.0, 0.0, 0.0]},
+            "cables": cables,
+        }
+    )
+
+
+@pytest.mark.parametrize(
+    ("m", "offset", "dz", "mass"),
+    [(8, 0.3, 0.0, 213.0), (8, 0.15, 0.1, 213.0), (12, 0.15, 0.1, 320.0)],
+)
+def test_catenary_margin_steps_keep_every_length_positive(m, offset, dz, mass):
+    """Far outside the workspace the margin's SLP widens its trust region to
+    find a feasible step; no step may drive a length through zero (which
+    a cable solve then refused as invalid input, status 1, at valid poses)."""
+    robot = heavy_ring(m, offset, dz, mass)
+    rng = np.random.default_rng(m)
+    q = np.zeros((4000, 6))
+    q[:, :3] = rng.uniform(-3.0, 3.0, (4000, 3))
+    q[:, 2] += 9.0
+    q[:, 3:] = rng.uniform(-0.05, 0.05, (4000, 3))
+    if (m, offset, dz) == (8, 0.15, 0.1):
+        # Poses where a step did (found by a sweep of 2e4 poses).
+        q[:3] = [
+            [1.92923134, -2.41782302, 7.73869648, 0.04372345, 0.02199097, 0.04975136],
+            [1.79998406, 2.84349958, 8.17174753, -0.02058629, -0.02720551, 0.04454618],
+            [0.62520017, 2.87944109, 8.0396883, -0.03619709, 0.01414073, 0.04265761],
+        ]
+    ws = robot.wrench_feasible(q, "catenary", on_error="mask")
+    assert not np.any(ws.status == 1)
+    assert set(np.unique(ws.status).tolist()) <= {0, 2}

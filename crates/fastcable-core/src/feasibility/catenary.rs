@@ -254,6 +254,10 @@ fn slp(
                     lp.trust[i] = lp.trust[i].max(1.5 * lp.work[r * width + m].abs());
                 }
             }
+            // No step may cut a length by more than 10x (it stays positive).
+            for (t, l) in lp.trust[..m].iter_mut().zip(&s.state.lengths) {
+                *t = t.min(0.9 * l);
+            }
             // Without the floor rows first: they bind only where the
             // margin sinks below a floor minus t_min, which the answer
             // then shows.
