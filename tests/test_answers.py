@@ -13,6 +13,7 @@ import fastcable as fc
 import numpy as np
 import pytest
 import reference as ref
+from robots import heavy_ring
 from scipy.optimize import root
 
 
@@ -99,40 +100,6 @@ def test_slack_where_the_line_model_holds_is_confirmed_independently(robot, swee
         assert any(np.allclose(r["lengths"], cat.lengths[i], rtol=1e-8) for r in roots), i
 
 
-def heavy_ring(m: int, offset: float, dz: float, mass: float) -> fc.Manipulator:
-    """A redundant robot with FAST's heavy cables: m anchors on a 20 m circle
-    at 18 m, attachments on the platform's 0.5 m circle turned by +-offset
-    (rad) and raised by +-dz (m) in turn, a platform of `mass` (kg), limits
-    300-1400 N."""
-    cables = []
-    for i in range(m):
-        theta = 2.0 * np.pi * i / m
-        sign = 1.0 if i % 2 else -1.0
-        a = theta + sign * offset
-        cables.append(
-            {
-                "anchor_m": [20.0 * np.cos(theta), 20.0 * np.sin(theta), 18.0],
-                "attachment_m": [0.5 * np.cos(a), 0.5 * np.sin(a), sign * dz],
-            }
-        )
-    return fc.Manipulator.from_dict(
-        {
-            "model": {"name": f"heavy-ring-{m}"},
-            "platform": {"mass_kg": mass},
-            "cable": {
-                "diameter_m": 0.008,
-                "density_kg_per_m": 0.5145,
-                "youngs_modulus_pa": 1.6e11,
-                "tension_min_n": 300.0,
-                "tension_max_n": 1400.0,
-            },
-            "environment": {"gravity_m_per_s2": 9.81, "ground_z_m": 0.0},
-            "solver": {"home_pose": [0.0, 0.0, 9.0, 0.0, 0.0, 0.0]},
-            "cables": cables,
-        }
-    )
-
-
 @pytest.mark.parametrize(
     ("m", "offset", "dz", "mass"),
     [(8, 0.3, 0.0, 213.0), (8, 0.15, 0.1, 213.0), (12, 0.15, 0.1, 320.0)],
@@ -157,3 +124,23 @@ def test_catenary_margin_steps_keep_every_length_positive(m, offset, dz, mass):
     ws = robot.wrench_feasible(q, "catenary", on_error="mask")
     assert not np.any(ws.status == 1)
     assert set(np.unique(ws.status).tolist()) <= {0, 2}
+
+
+def test_fk_from_the_default_start_reaches_every_pose_ik_solved(robot):
+    """FK with no guess returns every pose whose lengths IK gave, near the
+    workspace's edge too: where neither the line model's seed nor the home
+    pose is within the coupled Newton's reach, a continuation in the lengths
+    from the home pose's takes it there."""
+    rng = np.random.default_rng(1)
+    q = np.zeros((2000, 6))
+    q[:, :2] = rng.uniform(-3.0, 3.0, (2000, 2))
+    q[:, 2] = rng.uniform(5.0, 12.0, 2000)
+    q[:, 3:] = rng.uniform(-0.05, 0.05, (2000, 3))
+    # A pose of this sweep (cable 1 at 64 N) that neither start reached.
+    q[0] = [-2.98080278, 2.57064309, 5.67563256, -0.04153314, -0.02563156, 0.02868348]
+    ik = robot.ik(q, on_error="mask")
+    solved = ik.status == 0
+    assert solved[0] and solved.sum() > 1900
+    fk = robot.fk(ik.lengths[solved], on_error="mask")
+    assert np.all(fk.status == 0)
+    np.testing.assert_allclose(fk.poses, q[solved], rtol=0, atol=1e-9)

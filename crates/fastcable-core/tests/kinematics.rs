@@ -116,6 +116,53 @@ fn far_pose_is_slack_not_wrong() {
     }
 }
 
+/// Near the workspace's edge, poses whose line-model tension is small for
+/// the cable's weight: IK solves them or names the cable they need slack
+/// (the first two ran out of iterations in IK once; the third's lengths
+/// were beyond FK's default starts).
+#[test]
+fn edge_poses_get_an_answer() {
+    let m = Manipulator::fast();
+    let opts = KinematicsOptions::default();
+    for q in [
+        [
+            1.18365946,
+            -4.82181729,
+            8.76706979,
+            0.0363268521,
+            -0.103508971,
+            -0.155914972,
+        ],
+        [
+            -5.216755,
+            4.01985845,
+            11.6279577,
+            0.177373202,
+            0.0513579508,
+            0.193484423,
+        ],
+    ] {
+        match ik(&m, CableModel::Catenary, &q, &opts) {
+            Ok(_) | Err(CableError::SlackCable { .. }) => {}
+            other => panic!("{q:?}: expected an answer, got {other:?}"),
+        }
+    }
+    let q = [
+        -2.98080278,
+        2.57064309,
+        5.67563256,
+        -0.04153314,
+        -0.02563156,
+        0.02868348,
+    ];
+    let l = ik(&m, CableModel::Catenary, &q, &opts).unwrap().lengths;
+    let mut data = Data::new(&m);
+    let back = fk(&m, CableModel::Catenary, &l, None, &mut data, &opts).unwrap();
+    for k in 0..6 {
+        assert!((back.pose[k] - q[k]).abs() < 1e-9, "{:?} vs {q:?}", back.pose);
+    }
+}
+
 #[test]
 fn batches_match_single_calls_and_thread_counts() {
     let m = Manipulator::fast();

@@ -123,14 +123,95 @@ fn solve(
                 }
                 Err(first) => {
                     // `iterations` counts every iteration spent, the failed start's too.
-                    let spent = used + first.iterations().unwrap_or(0);
-                    catenary_first(model, kind, lengths, model.home(), data, opts, out)?;
-                    out.iterations += spent;
-                    Ok(())
+                    let mut spent = used + first.iterations().unwrap_or(0);
+                    match catenary_first(model, kind, lengths, model.home(), data, opts, out) {
+                        Ok(()) => {
+                            out.iterations += spent;
+                            Ok(())
+                        }
+                        Err(second) => {
+                            spent += second.iterations().unwrap_or(0);
+                            length_continuation(model, lengths, data, opts, out).map_err(|_| second)?;
+                            out.iterations += spent;
+                            Ok(())
+                        }
+                    }
                 }
             }
         }
     }
+}
+
+/// Steps of [`length_continuation`] at most, and the Newton iterations one
+/// step may take (from the last step's answer a step converges in a few; one
+/// that does not is halved rather than pursued).
+const CONTINUATION_STEPS: u32 = 64;
+const STEP_ITERATIONS: u32 = 20;
+
+/// The catenary FK by continuation in the lengths from the home pose's: the
+/// lengths move from IK's at `home` to `lengths` in steps, each FK from the
+/// last step's answer (where FK converges in a few Newton steps), the step
+/// halved where one fails. For lengths whose equilibrium the default starts
+/// do not reach (near the workspace's edge, where the line model's seed and
+/// the home pose both lie outside the coupled Newton's reach).
+///
+/// # Errors
+/// [`CableError::NotConverged`] where the steps shrink below 1e-4 of the
+/// way, or their Newton iterations reach twice `opts.max_iterations`;
+/// those of IK at home.
+fn length_continuation(
+    model: &Manipulator,
+    lengths: &[f64],
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut FkSolution,
+) -> Result<()> {
+    let mut ik = crate::ik::IkSolution::new(model);
+    crate::ik::ik_into(model, CableModel::Catenary, model.home(), data, opts, &mut ik)?;
+    let home = ik.lengths;
+    let mut pose = *model.home();
+    let mut at: f64 = 0.0;
+    let mut step: f64 = 0.1;
+    let mut iterations = 0;
+    let mut here = vec![0.0; lengths.len()];
+    for _ in 0..CONTINUATION_STEPS {
+        // A last resort, within twice the budget of one start.
+        let remaining = (2 * opts.max_iterations).saturating_sub(iterations);
+        if remaining == 0 {
+            break;
+        }
+        let budget = KinematicsOptions {
+            max_iterations: remaining.min(STEP_ITERATIONS),
+            ..*opts
+        };
+        let next = (at + step).min(1.0);
+        for ((h, l), x) in home.iter().zip(lengths).zip(here.iter_mut()) {
+            *x = h + next * (l - h);
+        }
+        match catenary_first(model, CableModel::Catenary, &here, &pose, data, &budget, out) {
+            Ok(()) => {
+                iterations += out.iterations;
+                if next >= 1.0 {
+                    out.iterations = iterations;
+                    return Ok(());
+                }
+                at = next;
+                pose = out.pose;
+                step = (2.0 * step).min(0.25);
+            }
+            Err(e) => {
+                iterations += e.iterations().unwrap_or(0);
+                step *= 0.25;
+                if step < 1e-4 {
+                    break;
+                }
+            }
+        }
+    }
+    Err(CableError::NotConverged {
+        iterations,
+        residual: f64::NAN,
+    })
 }
 
 /// [`fk_into`] returning a fresh solution.
