@@ -407,7 +407,7 @@ fn catenary_ends<'py>(
             })
         }
     };
-    let rows: Vec<Result<[f64; 5], CableError>> = (0..n).map(one).collect();
+    let rows: Vec<Result<[f64; 5], CableError>> = py.detach(|| (0..n).map(one).collect());
     let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
     let mut i = 0;
     let status = each_row(py, &rows, raise_errors, |r| {
