@@ -9,7 +9,10 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::{parse_model, poses_with_lengths, row_of, slice, solve_options, status_code, to_pyerr, Array1, Model};
+use crate::arrays::{poses_with_lengths, row_of, slice, Array1};
+use crate::errors::{status_code, to_pyerr};
+use crate::model::Model;
+use crate::options::{parse_model, solve_options};
 
 /// The model of the modes: "lumped", or a quasi-static "catenary" / "line".
 fn mode_model(name: &str) -> PyResult<ModeModel> {

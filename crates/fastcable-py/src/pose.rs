@@ -5,7 +5,7 @@ use fastcable_core::{EndForces, FkSolution, IkSolution};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::{array2, Array1, Array2};
+use crate::arrays::{array2, Array1, Array2};
 
 fn horizontal<'py>(py: Python<'py>, f: &[EndForces]) -> Array1<'py> {
     PyArray1::from_vec(py, f.iter().map(|f| f.horizontal).collect())

@@ -7,7 +7,10 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyUnt
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::{options, parse_model, row_of, slice, to_pyerr, Array1, Model};
+use crate::arrays::{row_of, slice, Array1};
+use crate::errors::to_pyerr;
+use crate::model::Model;
+use crate::options::{kinematics_options, parse_model};
 
 /// Which solve the tracker's last-solve getters describe.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -102,7 +105,7 @@ impl Tracker {
         let model = model.inner.clone();
         Ok(Self {
             kind: parse_model(cable)?,
-            opts: options(tolerance, max_iterations, distribution)?,
+            opts: kinematics_options(tolerance, max_iterations, distribution)?,
             data: Data::new(&model),
             ik: IkSolution::new(&model),
             fk: FkSolution::new(&model),

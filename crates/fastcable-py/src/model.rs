@@ -1,0 +1,490 @@
+//! `Model`: a cable robot with its single-pose scratch state, and its
+//! kinematics, statics and feasibility calls.
+
+use fastcable_core::batch;
+use fastcable_core::{feasibility, fk, ik, Cable, CableSpec, Data, FkSolution, IkSolution, Manipulator, Pose};
+use nalgebra::Vector6;
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::sync::Mutex;
+
+use crate::arrays::{
+    array2, one_block, per_cable, points3, poses_with_lengths, row_of, rows6, rows_m, slice, split_rows, Array1, Array2,
+};
+use crate::errors::to_pyerr;
+use crate::options::{fk_options, kinematics_options, parse_model, solve_options};
+
+/// A cable robot (immutable, safe to use from several threads).
+#[pyclass(frozen, module = "fastcable._core", name = "Model")]
+pub(crate) struct Model {
+    pub(crate) inner: Manipulator,
+    /// The scratch state of its single-pose calls.
+    scratch: Mutex<Scratch>,
+    /// The robot under its weight alone with its copy without tension
+    /// limits (the wrench margin's loads; empty if they could not be built,
+    /// which each call then reports).
+    weight_only: Vec<(Manipulator, Manipulator)>,
+}
+
+/// One solve's scratch state and outputs.
+pub(crate) struct Scratch {
+    pub(crate) data: Data,
+    pub(crate) ik: IkSolution,
+    pub(crate) fk: FkSolution,
+}
+
+impl Scratch {
+    fn new(model: &Manipulator) -> Self {
+        Self {
+            data: Data::new(model),
+            ik: IkSolution::new(model),
+            fk: FkSolution::new(model),
+        }
+    }
+}
+
+impl Model {
+    fn wrap(inner: Manipulator) -> Self {
+        let scratch = Mutex::new(Scratch::new(&inner));
+        let weight_only = feasibility::loads(&inner, &[]).unwrap_or_default();
+        Self {
+            inner,
+            scratch,
+            weight_only,
+        }
+    }
+
+    /// `f` on the model's own scratch state, or on a fresh one while another
+    /// thread holds it.
+    pub(crate) fn with_scratch<R>(&self, f: impl FnOnce(&mut Scratch) -> R) -> R {
+        match self.scratch.try_lock() {
+            Ok(mut s) => f(&mut s),
+            Err(_) => f(&mut Scratch::new(&self.inner)),
+        }
+    }
+}
+
+/// External wrenches (k, 6) as vectors.
+pub(crate) fn wrench_rows(a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector6<f64>>> {
+    Ok(rows6(a, "wrench")?
+        .iter()
+        .map(|w| Vector6::from_column_slice(w))
+        .collect())
+}
+
+#[pymethods]
+impl Model {
+    /// Build from per-cable arrays: anchors (m, 3) in the inertial frame
+    /// (pulley entry points where a cable has one), attachments (m, 3) in the
+    /// platform frame, ea (m,), w (m,), tension_min (m,), tension_max (m,)
+    /// (inf for none), pulley_radius (m,) (0 for none); mass, gravity,
+    /// home (6,), ground height (-inf for none); the platform's inertia (9
+    /// values, row-major, about the centre of mass in platform axes; None
+    /// for a model without dynamics) and each cable's axial damping (m,).
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        anchors: PyReadonlyArray2<'_, f64>,
+        attachments: PyReadonlyArray2<'_, f64>,
+        ea: Vec<f64>,
+        w: Vec<f64>,
+        tension_min: Vec<f64>,
+        tension_max: Vec<f64>,
+        pulley_radius: Vec<f64>,
+        mass: f64,
+        gravity: f64,
+        home: Vec<f64>,
+        ground: f64,
+        inertia: Option<Vec<f64>>,
+        damping: Vec<f64>,
+    ) -> PyResult<Self> {
+        let m = anchors.as_array().shape()[0];
+        let b = points3(&anchors, "anchors", m)?;
+        let a = points3(&attachments, "attachments", m)?;
+        for (v, name) in [
+            (&ea, "ea"),
+            (&w, "w"),
+            (&tension_min, "tension_min"),
+            (&tension_max, "tension_max"),
+            (&pulley_radius, "pulley_radius"),
+            (&damping, "damping"),
+        ] {
+            per_cable(v, name, m)?;
+        }
+        let home: [f64; 6] = home
+            .as_slice()
+            .try_into()
+            .map_err(|_| PyValueError::new_err(format!("home must have 6 values, got {}", home.len())))?;
+        let cables = (0..m)
+            .map(|i| {
+                CableSpec::new(b[i], a[i], Cable { ea: ea[i], w: w[i] })
+                    .with_limits(tension_min[i], tension_max[i])
+                    .with_pulley(pulley_radius[i])
+                    .with_damping(damping[i])
+            })
+            .collect();
+        let inertia = inertia
+            .map(|v| {
+                <[f64; 9]>::try_from(v.as_slice())
+                    .map(|a| nalgebra::Matrix3::from_row_slice(&a))
+                    .map_err(|_| PyValueError::new_err(format!("inertia must have 9 values, got {}", v.len())))
+            })
+            .transpose()?;
+        let inner = Manipulator::new(cables, mass, gravity, home)
+            .and_then(|m| m.with_ground(ground))
+            .and_then(|m| match inertia {
+                Some(i) => m.with_inertia(i),
+                None => Ok(m),
+            })
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        Ok(Self::wrap(inner))
+    }
+
+    /// The embedded FAST similarity model.
+    #[staticmethod]
+    fn fast() -> Self {
+        Self::wrap(Manipulator::fast())
+    }
+
+    /// The number of cables m.
+    #[getter]
+    fn n_cables(&self) -> usize {
+        self.inner.n_cables()
+    }
+
+    /// Anchor points B_i (m, 3), m, inertial frame.
+    #[getter]
+    fn anchors<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
+        let v = self
+            .inner
+            .cables()
+            .iter()
+            .flat_map(|c| [c.anchor.x, c.anchor.y, c.anchor.z]);
+        array2(py, v.collect(), 3)
+    }
+
+    /// Attachment points a_i (m, 3), m, platform frame.
+    #[getter]
+    fn attachments<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
+        let v = self
+            .inner
+            .cables()
+            .iter()
+            .flat_map(|c| [c.attachment.x, c.attachment.y, c.attachment.z]);
+        array2(py, v.collect(), 3)
+    }
+
+    /// IK of poses (n, 6). Returns (lengths, H, V_A, span, height, chord,
+    /// active, exit_points, wrap_angles, iterations, residual, status), each
+    /// (n, m), exit_points (n, 3m), or (n,).
+    #[pyo3(signature = (poses, cable, *, tolerance, max_iterations, raise_errors, distribution = "min_norm"))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+        max_iterations: u32,
+        raise_errors: bool,
+        distribution: &str,
+    ) -> PyResult<(
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Bound<'py, PyArray1<u32>>,
+        Array1<'py>,
+        Bound<'py, PyArray1<i8>>,
+    )> {
+        let kind = parse_model(cable)?;
+        let q = rows6(&poses, "poses")?;
+        let opts = kinematics_options(tolerance, max_iterations, distribution)?;
+        let model = &self.inner;
+        let m = model.n_cables();
+        let rows = py.detach(|| batch::ik_batch(model, kind, q, &opts));
+        let sizes = [m, m, m, m, m, m, m, 3 * m, m];
+        let (blocks, its, res, status) = split_rows(py, &rows, &sizes, raise_errors)?;
+        let [lengths, hh, va, span, height, chord, active, exits, wraps]: [Array2<'py>; 9] = blocks
+            .try_into()
+            .map_err(|_| PyRuntimeError::new_err("IK rows have nine blocks"))?;
+        Ok((
+            lengths, hh, va, span, height, chord, active, exits, wraps, its, res, status,
+        ))
+    }
+
+    /// IK of one pose (6,) on the model's scratch state: the values of a
+    /// batch of that one row, raising as it would (row 0); the fields become
+    /// arrays when read (see `IkPose`).
+    #[pyo3(signature = (pose, cable, *, tolerance, max_iterations, distribution))]
+    fn ik_pose(
+        &self,
+        py: Python<'_>,
+        pose: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        tolerance: f64,
+        max_iterations: u32,
+        distribution: &str,
+    ) -> PyResult<crate::pose::IkPose> {
+        let kind = parse_model(cable)?;
+        let opts = kinematics_options(tolerance, max_iterations, distribution)?;
+        let q: Pose = row_of(&pose, "poses")?;
+        let model = &self.inner;
+        self.with_scratch(|s| {
+            let Scratch { data, ik: out, .. } = s;
+            py.detach(|| {
+                data.reset();
+                ik::ik_into(model, kind, &q, data, &opts, out)
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+            Ok(crate::pose::IkPose::new(out.clone()))
+        })
+    }
+
+    /// FK of one length set (m,) from `guess` (6,) or the default start, on
+    /// the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0); the fields become arrays when read (see
+    /// `FkPose`).
+    #[pyo3(signature = (lengths, cable, guess, *, tolerance, max_iterations))]
+    fn fk_pose(
+        &self,
+        py: Python<'_>,
+        lengths: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        guess: Option<PyReadonlyArray1<'_, f64>>,
+        tolerance: f64,
+        max_iterations: u32,
+    ) -> PyResult<crate::pose::FkPose> {
+        let kind = parse_model(cable)?;
+        let opts = fk_options(tolerance, max_iterations)?;
+        let model = &self.inner;
+        let m = model.n_cables();
+        let l = slice(&lengths, "lengths")?;
+        if l.len() != m {
+            return Err(PyValueError::new_err(format!(
+                "lengths must have shape ({m},), got ({},)",
+                l.len()
+            )));
+        }
+        let guess: Option<Pose> = guess.as_ref().map(|g| row_of(g, "guess")).transpose()?;
+        self.with_scratch(|s| {
+            let Scratch { data, fk: out, .. } = s;
+            py.detach(|| {
+                data.reset();
+                fk::fk_into(model, kind, l, guess.as_ref(), data, &opts, out)
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+            Ok(crate::pose::FkPose::new(out.clone()))
+        })
+    }
+
+    /// FK of length sets (n, m) from guesses (0, 6), (1, 6) or (n, 6).
+    /// `sequence` warm-starts each row from the previous one (serial) and
+    /// takes at most one guess, for its first row.
+    /// Returns (poses, H, V_A, exit_points (n, 3m), wrap_angles, iterations,
+    /// residual, status).
+    #[pyo3(signature = (lengths, cable, guesses, *, sequence, tolerance, max_iterations, raise_errors))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        lengths: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        guesses: PyReadonlyArray2<'py, f64>,
+        sequence: bool,
+        tolerance: f64,
+        max_iterations: u32,
+        raise_errors: bool,
+    ) -> PyResult<(
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Array2<'py>,
+        Bound<'py, PyArray1<u32>>,
+        Array1<'py>,
+        Bound<'py, PyArray1<i8>>,
+    )> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let m = model.n_cables();
+        let l = rows_m(&lengths, "lengths", m)?;
+        let g = rows6(&guesses, "guess")?;
+        let n = l.len() / m;
+        if g.len() > 1 && g.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "guess must have 1 or {n} rows, got {}",
+                g.len()
+            )));
+        }
+        if sequence && g.len() > 1 {
+            return Err(PyValueError::new_err(format!(
+                "guess: a sequence starts from one pose (its first row's guess), got {} rows",
+                g.len()
+            )));
+        }
+        let opts = fk_options(tolerance, max_iterations)?;
+        let rows = py
+            .detach(|| {
+                if sequence {
+                    batch::fk_sequence(model, kind, l, g.first(), &opts)
+                } else {
+                    batch::fk_batch(model, kind, l, g, &opts)
+                }
+            })
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        let (blocks, its, res, status) = split_rows(py, &rows, &[6, m, m, 3 * m, m], raise_errors)?;
+        let [poses, hh, va, exits, wraps]: [Array2<'py>; 5] = blocks
+            .try_into()
+            .map_err(|_| PyRuntimeError::new_err("FK rows have five blocks"))?;
+        Ok((poses, hh, va, exits, wraps, its, res, status))
+    }
+
+    /// Wrench-feasibility margins (n,) (N) of poses (n, 6) under each of
+    /// the external wrenches (k, 6) (k = 0: the weight alone), the index of
+    /// the wrench that sets each (n,), and the status codes: raises for the
+    /// first failed row when `raise_errors`, else NaN.
+    #[pyo3(signature = (poses, cable, wrenches, *, tolerance, max_iterations, raise_errors))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn wrench_margin<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        wrenches: PyReadonlyArray2<'py, f64>,
+        tolerance: f64,
+        max_iterations: u32,
+        raise_errors: bool,
+    ) -> PyResult<(Array1<'py>, Array1<'py>, Bound<'py, PyArray1<i8>>)> {
+        let kind = parse_model(cable)?;
+        let q = rows6(&poses, "poses")?;
+        let loads = wrench_rows(&wrenches)?;
+        let opts = kinematics_options(tolerance, max_iterations, "min_norm")?;
+        let model = &self.inner;
+        let rows = py
+            .detach(|| batch::wrench_margin_batch(model, kind, q, &loads, &opts))
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        let (blocks, _, _, status) = split_rows(py, &rows, &[1, 1], raise_errors)?;
+        let [margin, worst]: [Array2<'py>; 2] = blocks
+            .try_into()
+            .map_err(|_| PyRuntimeError::new_err("margin rows have two blocks"))?;
+        Ok((margin.reshape([q.len()])?, worst.reshape([q.len()])?, status))
+    }
+
+    /// The wrench-feasibility margin (N) of one pose (6,) under `wrenches`
+    /// (k, 6; none: the weight alone) and the index of the one that sets it,
+    /// on the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0).
+    #[pyo3(signature = (pose, cable, wrenches, *, tolerance, max_iterations))]
+    fn wrench_margin_pose(
+        &self,
+        py: Python<'_>,
+        pose: PyReadonlyArray1<'_, f64>,
+        cable: &str,
+        wrenches: PyReadonlyArray2<'_, f64>,
+        tolerance: f64,
+        max_iterations: u32,
+    ) -> PyResult<(f64, usize)> {
+        let kind = parse_model(cable)?;
+        let q: Pose = row_of(&pose, "poses")?;
+        let opts = kinematics_options(tolerance, max_iterations, "min_norm")?;
+        let given = wrench_rows(&wrenches)?;
+        let built;
+        let loads = if given.is_empty() && !self.weight_only.is_empty() {
+            &self.weight_only
+        } else {
+            built = feasibility::loads(&self.inner, &given).map_err(|e| to_pyerr(py, &e, None))?;
+            &built
+        };
+        self.with_scratch(|s| {
+            let Scratch { data, ik: out, .. } = s;
+            py.detach(|| feasibility::worst_margin(loads, kind, &q, data, &opts, out))
+                .map_err(|e| to_pyerr(py, &e, Some(0)))
+        })
+    }
+
+    /// The stiffness matrix (6, 6) at one pose (6,) with its lengths (m,),
+    /// on the model's scratch state: the values of a batch of that one row,
+    /// raising as it would (row 0).
+    #[pyo3(signature = (pose, lengths, cable, *, tolerance))]
+    fn stiffness_pose<'py>(
+        &self,
+        py: Python<'py>,
+        pose: PyReadonlyArray1<'py, f64>,
+        lengths: PyReadonlyArray1<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let q: Pose = row_of(&pose, "poses")?;
+        let l = slice(&lengths, "lengths")?;
+        let opts = solve_options(tolerance)?;
+        let k = self
+            .with_scratch(|s| {
+                py.detach(|| {
+                    s.data.reset();
+                    fastcable_core::stiffness::stiffness(model, kind, &q, l, &mut s.data, &opts)
+                })
+            })
+            .map_err(|e| to_pyerr(py, &e, Some(0)))?;
+        PyArray1::from_slice(py, k.as_flattened()).reshape([6, 6])
+    }
+
+    /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and
+    /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead. The
+    /// cables' solves close to `tolerance` of their chords; failed rows raise
+    /// (row-numbered) or, without `raise_errors`, are NaN.
+    #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn stiffness<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        lengths: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        wrench: bool,
+        tolerance: f64,
+        raise_errors: bool,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
+        let opts = solve_options(tolerance)?;
+        let rows = py
+            .detach(|| batch::stiffness_batch(model, kind, q, l, wrench, &opts))
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        one_block(py, &rows, raise_errors)
+    }
+
+    /// Parameter Jacobians of equilibrium poses (n, 6) with their lengths
+    /// (n, m): (n, 6 (1 + 9 m)), each row d pose / d parameters row-major
+    /// (fastcable_core::sensitivity's layout). Failed rows raise
+    /// (row-numbered) or, without `raise_errors`, are NaN.
+    #[pyo3(signature = (poses, lengths, cable, *, tolerance = 1e-12, raise_errors = true))]
+    fn parameter_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        lengths: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+        raise_errors: bool,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let model = &self.inner;
+        let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
+        let opts = solve_options(tolerance)?;
+        let rows = py
+            .detach(|| batch::parameter_jacobian_batch(model, kind, q, l, &opts))
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        one_block(py, &rows, raise_errors)
+    }
+}
