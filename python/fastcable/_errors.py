@@ -4,9 +4,11 @@
 * :class:`ConvergenceError` (a ``RuntimeError``): a solve did not converge;
   ``.iterations`` and ``.residual`` say how far it got.
 * :class:`SlackCableError` (a ``ValueError``): the pose or lengths need a
-  slack or compressed cable; ``.cable`` is its 0-based index (the message
+  slack or compressed cable, one that sags to the ground, or tensions
+  outside the cables' limits; ``.cable`` is its 0-based index (the message
   numbers it from 1, as the CLI's columns do: "cable 5 (index 4)"),
-  ``.tension`` the tension asked of it (N).
+  ``.tension`` the tension asked of it (N: non-positive where slack, 0 at
+  the ground, the tension outside a limit otherwise).
 * :class:`SingularConfigurationError` (a ``ValueError``): the wrench matrix
   is singular there.
 

@@ -26,12 +26,18 @@ pub enum CableError {
         /// Residual at the last iterate (m for cable geometry, scaled for statics).
         residual: f64,
     },
-    /// The requested pose or lengths need a cable to push or go slack.
-    #[error("cable {} (index {cable}) would be slack or compressed (tension {tension:.6e} N)", .cable + 1)]
+    /// The requested pose or lengths need a cable to push, go slack, sag to
+    /// the ground or leave its tension limits.
+    #[error(
+        "cable {} (index {cable}) would be slack, compressed or outside its tension limits (tension {tension:.6e} N)",
+        .cable + 1
+    )]
     SlackCable {
         /// 0-based index of the offending cable (cable `cable + 1` in the paper's numbering).
         cable: usize,
-        /// The tension the statics asked of it (N); non-positive.
+        /// The tension the statics asked of it (N): non-positive for a
+        /// slack or compressed cable, 0 for one that would sag to the
+        /// ground, the tension outside a limit otherwise.
         tension: f64,
     },
     /// FK converged to a pose with the platform upside down (tilt > 90 deg).

@@ -17,7 +17,7 @@ create_exception!(
     fastcable,
     SlackCableError,
     PyValueError,
-    "A pose or length set needs a slack or compressed cable (attributes: cable, tension, row)."
+    "A pose or length set needs a slack or compressed cable, one on the ground, or tensions outside the limits (attributes: cable, tension, row)."
 );
 create_exception!(
     fastcable,
