@@ -6,6 +6,9 @@
 #
 #   benches/ab.sh BASE [ROUNDS] [REGEX]
 #   benches/ab.sh 6234611 4 '^(ik_catenary_pose|fk_catenary_pose_default_guess)$'
+#   BENCH=dynamics benches/ab.sh 6234611 3 'lumped_40'
+#
+# BENCH names the criterion target (default: solvers).
 set -euo pipefail
 base=${1:?usage: benches/ab.sh BASE [ROUNDS] [REGEX]}
 rounds=${2:-3}
@@ -19,8 +22,8 @@ bench_binary() { # the criterion binary cargo builds in $1
     python3 -c 'import json,sys
 for l in sys.stdin:
     m = json.loads(l)
-    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "solvers" and m.get("executable"):
-        print(m["executable"])'
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == sys.argv[1] and m.get("executable"):
+        print(m["executable"])' "${BENCH:-solvers}"
 }
 a=$(bench_binary "$work/base")
 b=$(bench_binary "$top")
@@ -29,9 +32,11 @@ for r in $(seq "$rounds"); do
     bin=$a; [ "$side" = head ] && bin=$b
     home="$work/$side"; mkdir -p "$home"
     (cd "$home" && CRITERION_HOME="$home/criterion" "$bin" --bench "$filter" --measurement-time 3 --warm-up-time 1 --noplot >/dev/null 2>&1)
-    for f in "$home"/criterion/*/new/estimates.json; do
+    # A benchmark's estimates sit at criterion/NAME/new or, in a group,
+    # criterion/GROUP/NAME/new.
+    (cd "$home/criterion" && find . -path '*/new/estimates.json') | while read -r f; do
       python3 -c "import json,sys; print('$side', sys.argv[1], json.load(open(sys.argv[2]))['median']['point_estimate'])" \
-        "$(basename "$(dirname "$(dirname "$f")")")" "$f"
+        "$(dirname "$(dirname "${f#./}")")" "$home/criterion/$f"
     done
   done
 done > "$work/medians.txt"
