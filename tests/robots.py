@@ -6,11 +6,17 @@ import fastcable as fc
 import numpy as np
 
 
-def heavy_ring(m: int, offset: float, dz: float, mass: float) -> fc.Manipulator:
+def heavy_ring(
+    m: int,
+    offset: float,
+    dz: float,
+    mass: float,
+    limits: tuple[float, float] = (300.0, 1400.0),
+) -> fc.Manipulator:
     """A redundant robot with FAST's heavy cables: m anchors on a 20 m circle
     at 18 m, attachments on the platform's 0.5 m circle turned by +-offset
-    (rad) and raised by +-dz (m) in turn, a platform of `mass` (kg), limits
-    300-1400 N."""
+    (rad) and raised by +-dz (m) in turn, a platform of `mass` (kg), tension
+    `limits` (N)."""
     cables = []
     for i in range(m):
         theta = 2.0 * np.pi * i / m
@@ -30,8 +36,8 @@ def heavy_ring(m: int, offset: float, dz: float, mass: float) -> fc.Manipulator:
                 "diameter_m": 0.008,
                 "density_kg_per_m": 0.5145,
                 "youngs_modulus_pa": 1.6e11,
-                "tension_min_n": 300.0,
-                "tension_max_n": 1400.0,
+                "tension_min_n": limits[0],
+                "tension_max_n": limits[1],
             },
             "environment": {"gravity_m_per_s2": 9.81, "ground_z_m": 0.0},
             "solver": {"home_pose": [0.0, 0.0, 9.0, 0.0, 0.0, 0.0]},

@@ -1,7 +1,8 @@
 """Wrench feasibility: the margin of a pose's tensions inside their limits.
 
 The line model's margin is checked against ``scipy.optimize.linprog`` (HiGHS)
-on the same linear program written here, on both shipped models; the
+on the same linear program written here, on both shipped models and on
+rings of 12 and 24 cables; the
 catenary's of the eight-cable robot against the max-margin program written
 with scipy in ``reference.py`` (SLSQP, then Newton on its vertex); the
 feasibility against IK's own verdict near the boundary, both cable models.
@@ -13,6 +14,7 @@ import fastcable as fc
 import numpy as np
 import pytest
 import reference as ref
+from robots import heavy_ring
 from scipy.optimize import linprog
 
 G = 9.81
@@ -105,6 +107,81 @@ def test_line_margin_matches_scipy_linprog(name: str) -> None:
     np.testing.assert_array_equal(got.feasible, got.margin >= 0)
     # both signs occur over these poses
     assert (want > 1.0).any() and (want < -1.0).any()
+
+
+def ring(m: int) -> fc.Manipulator:
+    """The many-cable family of ``benches/bench_many_cables.py``."""
+    return heavy_ring(m, 0.3, 0.1, 40.0 * m, limits=(50.0, 5000.0))
+
+
+@pytest.mark.parametrize("m", [12, 24])
+def test_line_margin_of_many_cables_matches_scipy_linprog(m: int) -> None:
+    robot = ring(m)
+    q = poses(np.random.default_rng(m), 40, (0.0, 0.0, 8.5, 0, 0, 0), 1.0, 0.5, 0.03)
+    got = robot.wrench_feasible(q, "line")
+    want = np.array([linprog_margin(robot, p) for p in q])
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+
+
+def test_line_margins_a_dense_tableau_missed() -> None:
+    # Poses of the 24-cable ring where a simplex on the dense tableau of the
+    # program's dual ended 0.001-2.2 N off the optimum (one at +inf).
+    robot = ring(24)
+    q = np.array(
+        [
+            [
+                -0.12645379635426957,
+                0.29569819925327234,
+                8.006654387018765,
+                -0.02469289647268292,
+                0.005777688483188596,
+                0.004364991758549777,
+            ],
+            [
+                0.8377382717422068,
+                -0.24093435836158617,
+                8.448202873489143,
+                0.002494161799670977,
+                -0.0006260163803074349,
+                0.02637811299524314,
+            ],
+            [
+                -0.12905589027074016,
+                -0.1465252312140286,
+                8.38536245772033,
+                0.004422661263956705,
+                0.023136967516332436,
+                0.014634316250944482,
+            ],
+            [
+                -0.6626242781212541,
+                -0.9057298080122875,
+                8.403909727898357,
+                -0.009774053632304585,
+                -0.0007950993249484124,
+                -0.015517163278942795,
+            ],
+            [
+                -0.28586190502295805,
+                0.5847273424880688,
+                8.949305951787242,
+                -0.016187261556824033,
+                -0.00299541938444604,
+                -0.001430916246966514,
+            ],
+            [
+                -0.4949878206667555,
+                -0.2898654028170029,
+                8.819429539024435,
+                0.004549072133669965,
+                0.008867620623551564,
+                0.012539388420436504,
+            ],
+        ]
+    )
+    got = robot.wrench_feasible(q, "line")
+    want = np.array([linprog_margin(robot, p) for p in q])
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
 
 
 def test_catenary_margin_of_eight_cables_matches_scipy() -> None:

@@ -70,6 +70,10 @@ pub(crate) struct LpData {
     /// The step program's first trust-region row of each cable (the second
     /// follows it).
     pub(crate) trust_row: Vec<usize>,
+    /// The line model's limits and its six-row dual simplex.
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    pub(crate) margin: crate::margin_lp::MarginScratch,
 }
 
 impl LpData {
@@ -94,6 +98,9 @@ impl LpData {
             row_of: vec![usize::MAX; 2 * m],
             hint: Vec::with_capacity(n),
             trust_row: vec![usize::MAX; m],
+            lower: Vec::with_capacity(m),
+            upper: Vec::with_capacity(m),
+            margin: crate::margin_lp::MarginScratch::default(),
         }
     }
 }

@@ -42,6 +42,7 @@ pub mod ik;
 pub mod linalg;
 pub mod line;
 mod lp;
+mod margin_lp;
 pub mod model;
 pub mod options;
 pub mod pose;

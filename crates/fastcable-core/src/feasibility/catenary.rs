@@ -92,7 +92,6 @@ fn slp(
     if line_margin(model, q, data)?.is_none() {
         return Ok(f64::INFINITY);
     }
-    line_basis_keys(cables, &mut data.lp);
     let floor = 1e-3 * model.weight() / m as f64;
     straight_start(model, q, &mut data.ik, floor);
     let wrench = required_wrench(model);
@@ -363,30 +362,6 @@ enum Start {
     /// From the rows binding at the line model's optimum (the first step:
     /// the sag moves the tensions, seldom which limits bind).
     Line,
-}
-
-/// The keys (see [`crate::data::LpData`]) of the rows binding at the line
-/// model's optimum, from [`line_margin`]'s basis: its rows are each
-/// cable's lower limit, then its upper one where finite.
-fn line_basis_keys(cables: &[crate::model::CableSpec], lp: &mut crate::data::LpData) {
-    lp.line_basis.clear();
-    for &row in lp.scratch.optimal_basis() {
-        let mut r = 0;
-        for (i, spec) in cables.iter().enumerate() {
-            if row == r {
-                lp.line_basis.push(2 * i);
-                break;
-            }
-            r += 1;
-            if spec.tension_max.is_finite() {
-                if row == r {
-                    lp.line_basis.push(2 * i + 1);
-                    break;
-                }
-                r += 1;
-            }
-        }
-    }
 }
 
 /// The step's linear program in (z, s), z the free length steps over their

@@ -28,6 +28,7 @@ use crate::force::CableModel;
 use crate::geometry::line_geometry_into;
 use crate::ik::{ik_into, validate_pose, IkSolution};
 use crate::lp::{maximise_free, LpOutcome};
+use crate::margin_lp::{max_margin, MarginOutcome};
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -142,12 +143,15 @@ pub fn wrench_margin(
 
 /// The line model's margin: the unique tensions' for six cables, the
 /// linear program's for more, with the maximising tensions in
-/// `data.ik.signed`; `None` where unbounded (internal forces raise every
-/// tension without bound).
+/// `data.ik.signed` and the keys of the limits binding at the optimum in
+/// `data.lp.line_basis` (see [`line_basis_keys`]); `None` where unbounded
+/// (internal forces raise every tension without bound).
 ///
 /// The program `max s  s.t.  W T = f,  t_min + s <= T <= t_max - s` is
-/// solved in the m - 6 tensions left free by eliminating six through the
-/// equilibrium, and s: its dual has m - 5 rows.
+/// solved by the dual simplex on its six equilibrium rows (see
+/// [`crate::margin_lp`]) where every limit is finite; else, or where that
+/// stalls, by the dense simplex in the m - 6 tensions left free by
+/// eliminating six through the equilibrium, and s (its dual has m - 5 rows).
 pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
@@ -167,6 +171,31 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
         *c = wrench_column(g);
     }
     let lp = &mut data.lp;
+    if cables.iter().all(|c| c.tension_max.is_finite()) {
+        lp.lower.clear();
+        lp.upper.clear();
+        lp.lower.extend(cables.iter().map(|c| c.tension_min));
+        lp.upper.extend(cables.iter().map(|c| c.tension_max));
+        match max_margin(
+            &s.columns[..m],
+            &required_wrench(model),
+            &lp.lower,
+            &lp.upper,
+            &mut lp.margin,
+        ) {
+            MarginOutcome::Optimal(v) => {
+                s.signed[..m].copy_from_slice(&lp.margin.tensions);
+                lp.margin.active_keys(&mut lp.line_basis);
+                return Ok(Some(v));
+            }
+            MarginOutcome::Infeasible => {
+                return Err(CableError::Singular {
+                    what: "wrench matrix (no tensions balance the platform)",
+                })
+            }
+            MarginOutcome::Stalled => {}
+        }
+    }
     crate::linalg::eliminate6(
         &s.columns[..m],
         &required_wrench(model),
@@ -203,6 +232,7 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
                 let row = &lp.coef[i * n..(i + 1) * n];
                 *t = row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>();
             }
+            line_basis_keys(cables, lp);
             Ok(Some(v))
         }
         LpOutcome::Unbounded => Ok(None),
@@ -232,5 +262,29 @@ pub(crate) fn affine_unknowns(lp: &mut crate::data::LpData, m: usize) {
     }
     for (j, &f) in lp.free.iter().enumerate() {
         lp.coef[f * n + j] = lp.unit[f];
+    }
+}
+
+/// The keys (see [`crate::data::LpData`]) of the rows binding at the line
+/// model's optimum, from the dense simplex's basis: its rows are each
+/// cable's lower limit, then its upper one where finite.
+pub(crate) fn line_basis_keys(cables: &[crate::model::CableSpec], lp: &mut crate::data::LpData) {
+    lp.line_basis.clear();
+    for &row in lp.scratch.optimal_basis() {
+        let mut r = 0;
+        for (i, spec) in cables.iter().enumerate() {
+            if row == r {
+                lp.line_basis.push(2 * i);
+                break;
+            }
+            r += 1;
+            if spec.tension_max.is_finite() {
+                if row == r {
+                    lp.line_basis.push(2 * i + 1);
+                    break;
+                }
+                r += 1;
+            }
+        }
     }
 }
