@@ -1031,6 +1031,7 @@ def catenary_max_margin(
     w: ArrayLike,
     t_min: ArrayLike = 0.0,
     t_max: ArrayLike = np.inf,
+    vertex: bool = True,
 ) -> dict[str, AnyArray]:
     """The wrench-feasibility margin of a redundant robot of catenary cables.
 
@@ -1040,6 +1041,8 @@ def catenary_max_margin(
     model's max-margin LP (``scipy.optimize.linprog``), then Newton on the vertex it
     finds (the equalities and the active rows at ``g = s``: 3 m + 1 equations in the
     3 m + 1 unknowns), whose multipliers' signs and the inactive rows are checked.
+    With ``vertex=False`` SLSQP's optimum as it stands (for an optimum on a face,
+    where fewer rows are active: accurate to SLSQP's tolerance only).
 
     Returns
     -------
@@ -1099,6 +1102,11 @@ def catenary_max_margin(
         options=_SLSQP_OPTIONS,
     )
     z = np.asarray(res.x, dtype=float)
+    if not vertex:
+        if not res.success:
+            raise RuntimeError(f"max-margin SLSQP: {res.message}")
+        l0, hh, va = prob.split(z[:n])
+        return {"margin": z[n] * prob.force_scale, "lengths": l0, "H": hh, "V_A": va}
     # The vertex: the rows within 1e-6 of the margin, as many as the
     # unknowns beyond the equalities (m - 6 + 1).
     gap = prob.ineq_all(z[:n])[0] - z[n]

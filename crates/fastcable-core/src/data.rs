@@ -72,7 +72,9 @@ pub(crate) struct LpData {
     pub(crate) trust_row: Vec<usize>,
     /// The line model's limits and its six-row dual simplex.
     pub(crate) lower: Vec<f64>,
+    pub(crate) lower_slope: Vec<f64>,
     pub(crate) upper: Vec<f64>,
+    pub(crate) upper_slope: Vec<f64>,
     pub(crate) margin: crate::margin_lp::MarginScratch,
 }
 
@@ -99,7 +101,9 @@ impl LpData {
             hint: Vec::with_capacity(n),
             trust_row: vec![usize::MAX; m],
             lower: Vec::with_capacity(m),
+            lower_slope: Vec::with_capacity(m),
             upper: Vec::with_capacity(m),
+            upper_slope: Vec::with_capacity(m),
             margin: crate::margin_lp::MarginScratch::default(),
         }
     }

@@ -1,18 +1,21 @@
-//! The max-margin program of a redundant robot's line model,
+//! The max-margin program of a redundant robot,
 //!
 //! ```text
 //! maximise s   over the tensions T (m,) and s   subject to
-//!     sum_i w_i T_i = f,      l_i + s <= T_i <= u_i - s,
+//!     sum_i w_i T_i = f,      l_i + a_i s <= T_i <= u_i - b_i s,
 //! ```
 //!
-//! by the dual simplex method on its six equilibrium rows. A vertex has
-//! m - 5 of the 2 m limits active: each of those cables sits on one of its
-//! limits (T_j = l_j + s or u_j - s, affine in s) and the five others with
-//! s solve the 6 x 6 system
+//! by the dual simplex method on its six equilibrium rows. The line model's
+//! margin has every slope a_i = b_i = 1; the catenary's steps (see
+//! `feasibility::catenary`) have T_i a cable's lowest tension and b_i its
+//! rate over that of its highest. A vertex has m - 5 of the 2 m limits
+//! active: each of those cables sits on one of its limits (T_j = l_j + a_j s
+//! or u_j - b_j s, affine in s) and the five others with s solve the 6 x 6
+//! system
 //!
 //! ```text
-//! sum_{i basic} w_i T_i + a_s s = f - sum_{j at a limit} b_j w_j,
-//! a_s = sum_{j at its lower limit} w_j - sum_{j at its upper} w_j,
+//! sum_{i basic} w_i T_i + a_s s = f - sum_{j at a limit} (l_j or u_j) w_j,
+//! a_s = sum_{j at its lower limit} a_j w_j - sum_{j at its upper} b_j w_j,
 //! ```
 //!
 //! so an iteration costs O(m) besides one 6 x 6 inverse, against the dense
@@ -20,10 +23,10 @@
 //! multiplier of cable j's active limit is s_j y.w_j >= 0 (s_j = +1 at the
 //! lower limit, -1 at the upper), y = B^-T e_s. Any five independent
 //! columns with each other cable at the limit of the sign of n.w_j, n the
-//! normal to the five, make such a start. The cap s <= h_min (the narrowest
-//! cable's half range, above which no tension fits) keeps a cable at one
+//! normal to the five, make such a start. The cap s <= min_j (u_j - l_j) /
+//! (a_j + b_j) (above which cable j's range is empty) keeps a cable at one
 //! limit within its other: s reaching it leaves the basis, and six cables
-//! then solve the system with s = h_min.
+//! then solve the system with s at the cap.
 //!
 //! Each step makes the most violated limit of a basic cable (or the cap)
 //! active and frees the cable whose multiplier reaches zero first; s falls
@@ -47,7 +50,7 @@ pub(crate) enum MarginOutcome {
 
 /// Where a cable is in the current basis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Place {
+pub(crate) enum Place {
     /// Free: solved by the system.
     Basic,
     /// At its lower limit, T = l + s.
@@ -77,9 +80,17 @@ pub(crate) struct MarginScratch {
     pub(crate) tensions: Vec<f64>,
     /// The number of dual simplex steps of the last call.
     pub(crate) steps: usize,
+    /// The equilibrium rows' multipliers at the last optimum, y = B^-T e_s
+    /// (ds per unit of each row's right-hand side; zero with s at its cap).
+    pub(crate) dual: Vector6<f64>,
 }
 
 impl MarginScratch {
+    /// Each cable's place at the last optimum.
+    pub(crate) fn places(&self) -> &[Place] {
+        &self.place
+    }
+
     /// The keys of the limits active at the last optimum (2 i for cable
     /// i's lower limit, 2 i + 1 for its upper), in cable order.
     pub(crate) fn active_keys(&self, out: &mut Vec<usize>) {
@@ -100,20 +111,33 @@ const SIGMA: usize = 6;
 /// Steps by the steepest violation before Bland's rule.
 const DANTZIG_STEPS: usize = 64;
 
+/// Each cable's two limits, `lower + lower_slope s <= T <= upper -
+/// upper_slope s` (N, N/N; m each, finite, slopes >= 0 with a positive sum).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Limits<'a> {
+    pub(crate) lower: &'a [f64],
+    pub(crate) lower_slope: &'a [f64],
+    pub(crate) upper: &'a [f64],
+    pub(crate) upper_slope: &'a [f64],
+}
+
 /// The max-margin program over columns `w` (m,), the required wrench `f`
-/// and finite limits `lower` < `upper` (N, m each).
+/// and the cables' `limits`.
 pub(crate) fn max_margin(
     w: &[Vector6<f64>],
     f: &Vector6<f64>,
-    lower: &[f64],
-    upper: &[f64],
+    limits: Limits<'_>,
     s: &mut MarginScratch,
 ) -> MarginOutcome {
     let m = w.len();
-    let cap = lower
-        .iter()
-        .zip(upper)
-        .map(|(l, u)| 0.5 * (u - l))
+    let Limits {
+        lower,
+        lower_slope: ka,
+        upper,
+        upper_slope: kb,
+    } = limits;
+    let cap = (0..m)
+        .map(|i| (upper[i] - lower[i]) / (ka[i] + kb[i]))
         .fold(f64::INFINITY, f64::min);
     let size = lower.iter().chain(upper).fold(f.norm(), |a, v| a.max(v.abs()));
     let tol = 1e-11 * size;
@@ -134,11 +158,11 @@ pub(crate) fn max_margin(
         for (j, p) in s.place.iter().enumerate() {
             match p {
                 Place::Lower => {
-                    a_s += w[j];
+                    a_s += w[j] * ka[j];
                     rhs -= w[j] * lower[j];
                 }
                 Place::Upper => {
-                    a_s -= w[j];
+                    a_s -= w[j] * kb[j];
                     rhs -= w[j] * upper[j];
                 }
                 Place::Basic => {}
@@ -163,8 +187,8 @@ pub(crate) fn max_margin(
         for (k, &i) in s.basic.iter().enumerate() {
             let t = x[k];
             for (side, g) in [
-                (Place::Lower, t - sigma - lower[i]),
-                (Place::Upper, upper[i] - t - sigma),
+                (Place::Lower, t - ka[i] * sigma - lower[i]),
+                (Place::Upper, upper[i] - t - kb[i] * sigma),
             ] {
                 let better = |(_, _, v, j): (usize, Place, f64, usize)| if bland && j != i { i < j } else { g < v };
                 if g < -tol && leave.is_none_or(better) {
@@ -178,14 +202,19 @@ pub(crate) fn max_margin(
         let Some((row, side, _, _)) = leave else {
             for (j, p) in s.place.iter().enumerate() {
                 s.tensions[j] = match p {
-                    Place::Lower => lower[j] + sigma,
-                    Place::Upper => upper[j] - sigma,
+                    Place::Lower => lower[j] + ka[j] * sigma,
+                    Place::Upper => upper[j] - kb[j] * sigma,
                     Place::Basic => 0.0,
                 };
             }
             for (k, &i) in s.basic.iter().enumerate() {
                 s.tensions[i] = x[k];
             }
+            s.dual = if sigma_basic {
+                inv.row(5).transpose()
+            } else {
+                Vector6::zeros()
+            };
             return MarginOutcome::Optimal(sigma);
         };
         if step == max_steps {
@@ -194,13 +223,22 @@ pub(crate) fn max_margin(
         // The leaving limit g = g0 + sum_k alpha_k t_k over the nonbasic
         // off-limit steps t_k >= 0: its row of B^-1 (rho^T B^-1, rho the
         // limit's gradient in the basic unknowns), against each column.
+        // The violated limit's own slope in s (zero for the cap's row, whose
+        // gradient is -e_s).
+        let slope = if row == SIGMA {
+            0.0
+        } else if side == Place::Lower {
+            ka[s.basic[row]]
+        } else {
+            kb[s.basic[row]]
+        };
         let mut rho = Vector6::zeros();
         if row == SIGMA {
             rho[5] = -1.0;
         } else {
             rho[row] = side.sign();
             if sigma_basic {
-                rho[5] = -1.0;
+                rho[5] = -slope;
             }
         }
         let pi = inv.transpose() * rho;
@@ -236,8 +274,7 @@ pub(crate) fn max_margin(
             }
         }
         if !sigma_basic {
-            let direct = if row == SIGMA { 0.0 } else { 1.0 };
-            consider(m, pi.dot(&a_s) + direct, -1.0);
+            consider(m, pi.dot(&a_s) + slope, -1.0);
         }
         let Some((k, _, _)) = enter else {
             return MarginOutcome::Stalled;
@@ -323,7 +360,13 @@ mod tests {
 
     /// The same program through the dense simplex on (T, s) with the
     /// equilibrium as two inequalities each.
-    fn dense(w: &[Vector6<f64>], f: &Vector6<f64>, lower: &[f64], upper: &[f64]) -> Option<f64> {
+    fn dense(w: &[Vector6<f64>], f: &Vector6<f64>, limits: Limits<'_>) -> Option<f64> {
+        let Limits {
+            lower,
+            lower_slope,
+            upper,
+            upper_slope,
+        } = limits;
         let m = w.len();
         let n = m + 1;
         let (mut g, mut h) = (Vec::new(), Vec::new());
@@ -337,10 +380,11 @@ mod tests {
         for i in 0..m {
             let mut row = vec![0.0; n];
             row[i] = -1.0;
-            row[m] = 1.0;
+            row[m] = lower_slope[i];
             g.extend_from_slice(&row);
             h.push(-lower[i]);
             row[i] = 1.0;
+            row[m] = upper_slope[i];
             g.extend_from_slice(&row);
             h.push(upper[i]);
         }
@@ -372,9 +416,20 @@ mod tests {
     }
 
     fn check(w: &[Vector6<f64>], f: &Vector6<f64>, lower: &[f64], upper: &[f64]) {
+        let ones = vec![1.0; w.len()];
+        check_sloped(w, f, lower, &ones, upper, &ones);
+    }
+
+    fn check_sloped(w: &[Vector6<f64>], f: &Vector6<f64>, lower: &[f64], a: &[f64], upper: &[f64], b: &[f64]) {
+        let limits = Limits {
+            lower,
+            lower_slope: a,
+            upper,
+            upper_slope: b,
+        };
         let mut s = MarginScratch::default();
-        let out = max_margin(w, f, lower, upper, &mut s);
-        let reference = dense(w, f, lower, upper);
+        let out = max_margin(w, f, limits, &mut s);
+        let reference = dense(w, f, limits);
         let (MarginOutcome::Optimal(v), Some(r)) = (out, reference) else {
             panic!("{out:?} against {reference:?}")
         };
@@ -383,7 +438,10 @@ mod tests {
         let sum: Vector6<f64> = w.iter().zip(&s.tensions).map(|(c, t)| c * *t).sum();
         assert!((sum - f).norm() <= 1e-9 * f.norm(), "{sum:?}");
         for (i, t) in s.tensions.iter().enumerate() {
-            assert!(*t >= lower[i] + v - 1e-8 && *t <= upper[i] - v + 1e-8, "{i}: {t}");
+            assert!(
+                *t >= lower[i] + a[i] * v - 1e-8 && *t <= upper[i] - b[i] * v + 1e-8,
+                "{i}: {t}"
+            );
         }
     }
 
@@ -409,8 +467,14 @@ mod tests {
         let mut s = MarginScratch::default();
         // Cable 0 limited to [t0 - 1, t0 + 1] about its tension at the
         // optimum with equal limits: the margin is then 1 N at most.
-        let (lower, upper) = (vec![0.0; m], vec![1e4; m]);
-        let MarginOutcome::Optimal(_) = max_margin(&w, &f, &lower, &upper, &mut s) else {
+        let (lower, upper, ones) = (vec![0.0; m], vec![1e4; m], vec![1.0; m]);
+        let limits = Limits {
+            lower: &lower,
+            lower_slope: &ones,
+            upper: &upper,
+            upper_slope: &ones,
+        };
+        let MarginOutcome::Optimal(_) = max_margin(&w, &f, limits, &mut s) else {
             panic!()
         };
         let t0 = s.tensions[0];
@@ -435,6 +499,25 @@ mod tests {
             let lower: Vec<f64> = (0..m).map(|i| low + 10.0 * (i % 3) as f64).collect();
             let upper: Vec<f64> = lower.iter().enumerate().map(|(i, l)| l + width * (1.0 + 0.1 * (i % 2) as f64)).collect();
             check(&ring(m, dx, dy, tilt), &f, &lower, &upper);
+        }
+
+        /// Slopes other than one: the catenary's lowest tension against its
+        /// highest (the upper slope), and a lower limit without s (a floor).
+        #[test]
+        fn sloped_limits_against_the_dense_simplex(
+            m in 7usize..20,
+            dx in -1.5f64..1.5,
+            tilt in -0.05f64..0.05,
+            load in 100.0f64..600.0,
+            slope in 0.8f64..1.2,
+            floors in 0usize..4,
+        ) {
+            let f = Vector6::new(0.0, 0.0, load * m as f64 * 9.81, 0.0, 0.0, 0.0);
+            let lower = vec![50.0; m];
+            let upper: Vec<f64> = (0..m).map(|i| 5000.0 - 30.0 * (i % 4) as f64).collect();
+            let a: Vec<f64> = (0..m).map(|i| if i < floors { 0.0 } else { 1.0 }).collect();
+            let b: Vec<f64> = (0..m).map(|i| slope + 0.05 * (i % 3) as f64).collect();
+            check_sloped(&ring(m, dx, 0.3, tilt), &f, &lower, &a, &upper, &b);
         }
     }
 }

@@ -67,6 +67,11 @@ pub(super) fn catenary_margin_redundant(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<f64> {
+    if std::env::var_os("SLPOLD").is_none() {
+        if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
+            return Ok(margin);
+        }
+    }
     match slp(model, q, data, opts, false, out) {
         Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),
         other => other,

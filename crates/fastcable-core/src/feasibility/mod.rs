@@ -19,6 +19,7 @@
 //!   equations, by sequential linear programming (see [`catenary`]).
 
 mod catenary;
+mod tension;
 
 use nalgebra::Vector6;
 
@@ -28,7 +29,7 @@ use crate::force::CableModel;
 use crate::geometry::line_geometry_into;
 use crate::ik::{ik_into, validate_pose, IkSolution};
 use crate::lp::{maximise_free, LpOutcome};
-use crate::margin_lp::{max_margin, MarginOutcome};
+use crate::margin_lp::{max_margin, Limits, MarginOutcome};
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -176,13 +177,17 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
         lp.upper.clear();
         lp.lower.extend(cables.iter().map(|c| c.tension_min));
         lp.upper.extend(cables.iter().map(|c| c.tension_max));
-        match max_margin(
-            &s.columns[..m],
-            &required_wrench(model),
-            &lp.lower,
-            &lp.upper,
-            &mut lp.margin,
-        ) {
+        lp.lower_slope.clear();
+        lp.lower_slope.resize(m, 1.0);
+        lp.upper_slope.clear();
+        lp.upper_slope.resize(m, 1.0);
+        let limits = Limits {
+            lower: &lp.lower,
+            lower_slope: &lp.lower_slope,
+            upper: &lp.upper,
+            upper_slope: &lp.upper_slope,
+        };
+        match max_margin(&s.columns[..m], &required_wrench(model), limits, &mut lp.margin) {
             MarginOutcome::Optimal(v) => {
                 s.signed[..m].copy_from_slice(&lp.margin.tensions);
                 lp.margin.active_keys(&mut lp.line_basis);

@@ -1,0 +1,547 @@
+//! The catenary's margin of a redundant robot by sequential linear
+//! programming in the cables' lowest tensions.
+//!
+//! Each cable, solved onto its two end points, is one curve of states
+//! parametrised by its lowest tension theta_i. Along it the end forces are
+//! nearly affine in theta_i (the sag carries about a constant share of the
+//! weight, the rest grows with the tension), while in the unstrained length
+//! they are far from it (the sag's compliance goes as the tension's inverse
+//! cube). So each step linearises the equilibrium in theta,
+//!
+//! ```text
+//! sum_i c_i theta_i = f - sum_i W_i (F_i - F_i' theta_i),   c_i = W_i F_i',
+//! ```
+//!
+//! (F_i' = dF_i/dtheta_i) and each cable's highest tension (its rate over the
+//! lowest's is 1 / k_i), and solves the six-row program of
+//! [`crate::margin_lp`]:
+//!
+//! ```text
+//! max s   s.t.   t_min,i + s <= theta_i <= theta_i0 + k_i (t_max,i - high_i) - k_i s,
+//! ```
+//!
+//! then moves every cable along its curve to its new lowest tension (its
+//! lower limit then holds exactly; only the equilibrium is off, at second
+//! order). At a vertex of the program (m - 5 limits active) these are
+//! Newton's steps on its active rows.
+//!
+//! Where the optimum is not a vertex (the program's optimal face is nearly
+//! flat, and its vertices take turns as the linearisation moves by a
+//! little), the steps cycle. Then the limits the cycling vertices share are
+//! the working set, and the steps are those of the equality-constrained QP
+//! on it with the Lagrangian's curvature, which is diagonal in theta:
+//! `h_i = -lambda . W_i F_i''` (F_i'' by a difference along the curve):
+//! Newton on the face's KKT conditions. Its answer is accepted where every
+//! other limit holds and the working set's multipliers are non-negative; a
+//! limit violated joins the set, a negative multiplier leaves it.
+
+use nalgebra::{DMatrix, DVector, Vector2, Vector6};
+
+use crate::catenary::{self, EndForces};
+use crate::data::Data;
+use crate::error::{CableError, Result};
+use crate::force::CableModel;
+use crate::ik::{
+    clear_of_ground, compliance_inverse, map_residual, straight_start, tension_rates, write_solution, IkSolution,
+};
+use crate::margin_lp::{max_margin, Limits, MarginOutcome, Place};
+use crate::model::{CableSpec, Manipulator};
+use crate::options::KinematicsOptions;
+use crate::pose::Pose;
+use crate::statics::{required_wrench, wrench_merit, wrench_ok};
+
+use super::{distance, line_margin};
+
+/// The largest share of its lowest tension by which one step may change a
+/// cable's: the whole step is scaled down to keep every cable within it.
+const TRUST: f64 = 0.5;
+
+/// The working-set changes a face's Newton may make before it gives up.
+const FACE_CHANGES: usize = 8;
+
+/// How a step is taken.
+#[derive(Debug, Clone, PartialEq)]
+enum Mode {
+    /// The linear program's vertex.
+    Vertex,
+    /// The equality QP on the working set: each cable's place (basic ones
+    /// free) and the last multipliers of the equilibrium.
+    Face(Vec<Place>, Vector6<f64>),
+}
+
+/// The margin (N) at pose `q` with the maximising distribution in `out`;
+/// `None` where this method does not apply or does not settle within
+/// `opts.max_iterations` steps (an infinite limit, a step below the
+/// cables' floor, a cable that does not solve, a face whose Newton does
+/// not converge): the caller's method decides.
+///
+/// # Errors
+/// [`CableError::Singular`] for a singular wrench matrix or compliance.
+pub(super) fn tension_slp(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+) -> Result<Option<f64>> {
+    let cables = model.cables();
+    let m = cables.len();
+    if cables.iter().any(|c| !c.tension_max.is_finite()) {
+        return Ok(None);
+    }
+    if line_margin(model, q, data)?.is_none() {
+        return Ok(Some(f64::INFINITY));
+    }
+    let floor = 1e-3 * model.weight() / m as f64;
+    straight_start(model, q, &mut data.ik, floor);
+    let wrench = required_wrench(model);
+    // The tension a length error at the length tolerance makes.
+    let tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
+    let (s, lp) = (&mut data.ik, &mut data.lp);
+    // Every cable onto its curve at the line model's tension.
+    for i in 0..m {
+        let (g, spec) = (&s.geometry[i], &cables[i]);
+        let start = (s.state.forces[i], s.state.lengths[i]);
+        let Some((f, l)) = onto_tension(spec, g, start, s.signed[i], opts.length_tolerance) else {
+            return Ok(None);
+        };
+        (s.state.forces[i], s.state.lengths[i]) = (f, l);
+    }
+    lp.lower.clear();
+    lp.lower.extend(cables.iter().map(|c| c.tension_min));
+    lp.lower_slope.clear();
+    lp.lower_slope.resize(m, 1.0);
+    lp.upper.resize(m, 0.0);
+    lp.upper_slope.resize(m, 0.0);
+    let mut mode = Mode::Vertex;
+    let mut previous: Vec<Place> = Vec::new();
+    let mut last_step = f64::INFINITY;
+    let mut changes = 0;
+    for iterations in 0..=opts.max_iterations as usize {
+        // The linearisation at the iterate: each cable's column, lowest
+        // tension and the rates of its force and length along its curve.
+        let mut residual = wrench;
+        let mut rhs = wrench;
+        for i in 0..m {
+            let (spec, f) = (&cables[i], s.state.forces[i]);
+            let Some(rates) = curve_rates(spec, &s.geometry[i], f, s.state.lengths[i]) else {
+                return Ok(None);
+            };
+            let force = s.maps[i] * Vector2::new(f.horizontal, f.vertical_a);
+            let column = s.maps[i] * rates.force;
+            residual -= force;
+            rhs -= force - column * rates.low;
+            s.columns[i] = column;
+            s.signed[i] = rates.low;
+            s.free[i] = rates.free;
+            s.b[i] = rates.force;
+            lp.unit[i] = rates.length;
+            lp.upper[i] = rates.low + rates.k * (spec.tension_max - rates.high);
+            lp.upper_slope[i] = rates.k;
+        }
+        let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
+        if balanced && last_step <= tolerance {
+            let holds = match &mut mode {
+                Mode::Face(places, lambda) => face_holds(&s.signed, lp, places, lambda, &s.columns, tolerance),
+                Mode::Vertex => true,
+            };
+            if holds {
+                return finish(model, s, iterations, &residual, out).map(Some);
+            }
+            changes += 1;
+            if changes > FACE_CHANGES {
+                return Ok(None);
+            }
+            last_step = f64::INFINITY;
+        }
+        if iterations == opts.max_iterations as usize {
+            break;
+        }
+        let limits = Limits {
+            lower: &lp.lower,
+            lower_slope: &lp.lower_slope,
+            upper: &lp.upper,
+            upper_slope: &lp.upper_slope,
+        };
+        if mode == Mode::Vertex {
+            if !matches!(
+                max_margin(&s.columns[..m], &rhs, limits, &mut lp.margin),
+                MarginOutcome::Optimal(_)
+            ) {
+                return Ok(None);
+            }
+            let places = lp.margin.places();
+            // A vertex left for another and back: the face they share.
+            if iterations >= 2
+                && places != previous.as_slice()
+                && last_step > tolerance
+                && cycling(lp, s.signed.as_slice())
+            {
+                let shared = places
+                    .iter()
+                    .zip(&previous)
+                    .map(|(a, b)| if a == b { *a } else { Place::Basic })
+                    .collect();
+                mode = Mode::Face(shared, -lp.margin.dual);
+            } else {
+                previous.clear();
+                previous.extend_from_slice(places);
+                lp.last[..m].copy_from_slice(&lp.margin.tensions);
+            }
+        }
+        if let Mode::Face(places, lambda) = &mut mode {
+            let Some(target) = face_step(cables, s, lp, &residual, places, lambda, opts.length_tolerance) else {
+                return Ok(None);
+            };
+            lp.last[..m].copy_from_slice(&target[..m]);
+        }
+        if lp.last[..m].iter().any(|t| *t < floor) {
+            return Ok(None);
+        }
+        // The whole step scaled to keep every cable within the trust.
+        let scale = (0..m).fold(1.0, |a: f64, i| {
+            let d = (lp.last[i] - s.signed[i]).abs();
+            a.min(TRUST * s.signed[i] / d.max(f64::MIN_POSITIVE))
+        });
+        last_step = if scale < 1.0 { f64::INFINITY } else { 0.0 };
+        for i in 0..m {
+            let d = scale * (lp.last[i] - s.signed[i]);
+            last_step = last_step.max(d.abs());
+            let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
+            let predicted = (
+                EndForces {
+                    horizontal: f.horizontal + s.b[i].x * d,
+                    vertical_a: f.vertical_a + s.b[i].y * d,
+                },
+                l0 + d * lp.unit[i],
+            );
+            let Some(state) = onto_tension(
+                &cables[i],
+                &s.geometry[i],
+                predicted,
+                s.signed[i] + d,
+                opts.length_tolerance,
+            ) else {
+                return Ok(None);
+            };
+            (s.state.forces[i], s.state.lengths[i]) = state;
+        }
+    }
+    Ok(None)
+}
+
+/// Whether the program's new vertex is, to a tenth of the last step, the
+/// one before the last (`lp.last`: the last vertex's tensions, `theta` the
+/// iterate between them): the steps go back and forth.
+fn cycling(lp: &crate::data::LpData, theta: &[f64]) -> bool {
+    let new = &lp.margin.tensions;
+    let (mut back, mut step) = (0.0f64, 0.0f64);
+    for i in 0..theta.len() {
+        step = step.max((lp.last[i] - theta[i]).abs());
+        back = back.max((new[i] - theta[i]).abs());
+    }
+    back > 0.1 * step
+}
+
+/// A cable's rates along its curve at forces `f` and length `l0`.
+struct CurveRates {
+    /// The lowest and highest tension (N).
+    low: f64,
+    high: f64,
+    /// dF/dtheta (N/N) and dl0/dtheta (m/N) along the curve.
+    force: Vector2<f64>,
+    length: f64,
+    /// d theta / d highest (the program's upper slope).
+    k: f64,
+    /// The free length and its derivatives in (H, V_A, l0).
+    free: (f64, [f64; 3]),
+}
+
+/// The rates of cable `spec` at forces `f`, length `l0` on end points `g`;
+/// `None` where its compliance is singular or its tensions do not both fall
+/// as it lengthens.
+fn curve_rates(spec: &CableSpec, g: &crate::geometry::CableGeometry, f: EndForces, l0: f64) -> Option<CurveRates> {
+    let (ev, _, free) = map_residual(spec, g, f, l0);
+    let cinv = compliance_inverse(&ev)?;
+    let rate = -(cinv * Vector2::new(ev.d_length[0], ev.d_length[1]));
+    let (_, [lh, lv, lt]) = free;
+    let dfree = lh * rate.x + lv * rate.y + lt;
+    let ((low, dlow), (high, dhigh)) = tension_rates(f, rate, free.0, dfree, spec.cable.w);
+    (dlow < 0.0 && dhigh < 0.0).then(|| CurveRates {
+        low,
+        high,
+        force: rate / dlow,
+        length: 1.0 / dlow,
+        k: dlow / dhigh,
+        free,
+    })
+}
+
+/// The catenary through cable `spec`'s end points `g` whose lowest tension
+/// is `target` (N), by Newton from `start` (forces, length) in (H, V_A,
+/// l0): each step closes the cable to first order and moves along its curve
+/// to the target tension, halved until the horizontal force and the length
+/// stay positive. Done, after one more step, where the closure's residual
+/// and the length step are within `tolerance` of the chord (or rounding);
+/// `None` where that takes more than 30 steps.
+fn onto_tension(
+    spec: &CableSpec,
+    g: &crate::geometry::CableGeometry,
+    start: (EndForces, f64),
+    target: f64,
+    tolerance: f64,
+) -> Option<(EndForces, f64)> {
+    let (mut f, mut l0) = start;
+    for _ in 0..30 {
+        let (ev, r, (free, [lh, lv, lt])) = map_residual(spec, g, f, l0);
+        let cinv = compliance_inverse(&ev)?;
+        let rate = -(cinv * Vector2::new(ev.d_length[0], ev.d_length[1]));
+        let correction = -(cinv * r);
+        let fc = EndForces {
+            horizontal: f.horizontal + correction.x,
+            vertical_a: f.vertical_a + correction.y,
+        };
+        let dfree = lh * rate.x + lv * rate.y + lt;
+        let ((low, dlow), _) = tension_rates(fc, rate, free, dfree, spec.cable.w);
+        let dl = (target - low) / dlow;
+        if !dl.is_finite() || !r.norm().is_finite() {
+            return None;
+        }
+        // Within the tolerance, the last step (Newton's, quadratic) is
+        // taken too: the tension then meets its target to rounding.
+        let close = tolerance * g.chord + 8.0 * f64::EPSILON * l0.max(g.chord);
+        if r.norm() <= close && dl.abs() <= close {
+            let last = EndForces {
+                horizontal: f.horizontal + correction.x + rate.x * dl,
+                vertical_a: f.vertical_a + correction.y + rate.y * dl,
+            };
+            return Some((last, l0 + dl));
+        }
+        let mut t = 1.0;
+        loop {
+            let next = EndForces {
+                horizontal: f.horizontal + t * (correction.x + rate.x * dl),
+                vertical_a: f.vertical_a + t * (correction.y + rate.y * dl),
+            };
+            let length = l0 + t * dl;
+            if next.horizontal > 0.0 && length > 0.0 {
+                (f, l0) = (next, length);
+                break;
+            }
+            t *= 0.5;
+            if t < 1e-6 {
+                return None;
+            }
+        }
+    }
+    None
+}
+
+/// Each working-set cable's step as `beta + gamma s'` (s' the new margin):
+/// on its lower limit or on its upper; `None` for a free cable.
+fn on_limit(place: Place, i: usize, theta: f64, lp: &crate::data::LpData) -> Option<(f64, f64)> {
+    match place {
+        Place::Lower => Some((lp.lower[i] - theta, lp.lower_slope[i])),
+        Place::Upper => Some((lp.upper[i] - theta, -lp.upper_slope[i])),
+        Place::Basic => None,
+    }
+}
+
+/// The face's Newton step: the new lowest tensions (m,) of the equality QP
+/// `max s' - 1/2 sum h_i d_i^2` on the linearised equilibrium and the
+/// working set `places`, h_i = -lambda . W_i F_i'' with `lambda` the last
+/// multipliers, which it updates; `residual` the equilibrium's, r. On the
+/// set d_j = beta_j + gamma_j s'; the KKT conditions are then, in the free
+/// cables' steps d_F, lambda and s',
+///
+/// ```text
+/// -h_i d_i + lambda . c_i = 0                                  (i free)
+/// sum_free c_i d_i + (sum_set gamma c) s' = r - sum_set beta c
+/// (sum_set gamma c) . lambda - (sum_set h gamma^2) s' = -1 + sum_set h gamma beta
+/// ```
+///
+/// solved as they stand (a free cable's curvature can be far below its
+/// column's scale, so it is not divided by). `None` for a singular system.
+fn face_step(
+    cables: &[CableSpec],
+    s: &crate::data::IkScratch,
+    lp: &crate::data::LpData,
+    residual: &Vector6<f64>,
+    places: &[Place],
+    lambda: &mut Vector6<f64>,
+    length_tolerance: f64,
+) -> Option<Vec<f64>> {
+    let m = cables.len();
+    let free: Vec<usize> = (0..m).filter(|&i| places[i] == Place::Basic).collect();
+    let n = free.len() + 7;
+    let (el, sr) = (free.len(), free.len() + 6);
+    let mut a = DMatrix::<f64>::zeros(n, n);
+    let mut b = DVector::<f64>::zeros(n);
+    for k in 0..6 {
+        b[el + k] = residual[k];
+    }
+    b[sr] = -1.0;
+    let mut f = 0;
+    for i in 0..m {
+        let h = curvature(&cables[i], s, lp, i, lambda, length_tolerance)?;
+        let c = s.columns[i];
+        match on_limit(places[i], i, s.signed[i], lp) {
+            None => {
+                a[(f, f)] = -h;
+                for k in 0..6 {
+                    a[(f, el + k)] = c[k];
+                    a[(el + k, f)] = c[k];
+                }
+                f += 1;
+            }
+            Some((beta, gamma)) => {
+                for k in 0..6 {
+                    a[(el + k, sr)] += gamma * c[k];
+                    a[(sr, el + k)] += gamma * c[k];
+                    b[el + k] -= beta * c[k];
+                }
+                a[(sr, sr)] -= h * gamma * gamma;
+                b[sr] += h * gamma * beta;
+            }
+        }
+    }
+    let x = a.lu().solve(&b)?;
+    *lambda = Vector6::from_iterator((0..6).map(|k| x[el + k]));
+    let margin = x[sr];
+    let mut target = s.signed[..m].to_vec();
+    let mut f = 0;
+    for (i, t) in target.iter_mut().enumerate() {
+        *t += match on_limit(places[i], i, s.signed[i], lp) {
+            None => {
+                f += 1;
+                x[f - 1]
+            }
+            Some((beta, gamma)) => beta + gamma * margin,
+        };
+    }
+    Some(target)
+}
+
+/// The Lagrangian's curvature along cable i's curve, -lambda . W_i F_i''
+/// (F_i'' by a difference over 1e-6 of its lowest tension).
+fn curvature(
+    spec: &CableSpec,
+    s: &crate::data::IkScratch,
+    lp: &crate::data::LpData,
+    i: usize,
+    lambda: &Vector6<f64>,
+    length_tolerance: f64,
+) -> Option<f64> {
+    let theta = s.signed[i];
+    let delta = 1e-6 * theta;
+    let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
+    let start = (
+        EndForces {
+            horizontal: f.horizontal + s.b[i].x * delta,
+            vertical_a: f.vertical_a + s.b[i].y * delta,
+        },
+        l0 + lp.unit[i] * delta,
+    );
+    let (fa, la) = onto_tension(spec, &s.geometry[i], start, theta + delta, length_tolerance)?;
+    let ahead = curve_rates(spec, &s.geometry[i], fa, la)?;
+    let second = (ahead.force - s.b[i]) / delta;
+    Some(-lambda.dot(&(s.maps[i] * second)))
+}
+
+/// Whether the face's answer stands: every free cable within its limits
+/// at the margin, and every working-set limit's multiplier non-negative;
+/// else the most violated limit joins the set, or the most negative
+/// multiplier's leaves it (false).
+fn face_holds(
+    theta: &[f64],
+    lp: &crate::data::LpData,
+    places: &mut [Place],
+    lambda: &Vector6<f64>,
+    columns: &[Vector6<f64>],
+    tolerance: f64,
+) -> bool {
+    let margin = lp_face_margin(theta, lp, places);
+    let mut worst: Option<(usize, Place, f64)> = None;
+    for (i, place) in places.iter().enumerate() {
+        if *place == Place::Basic {
+            for (side, gap) in [
+                (Place::Lower, theta[i] - lp.lower[i] - lp.lower_slope[i] * margin),
+                (Place::Upper, lp.upper[i] - theta[i] - lp.upper_slope[i] * margin),
+            ] {
+                if gap < -tolerance && worst.is_none_or(|w| gap < w.2) {
+                    worst = Some((i, side, gap));
+                }
+            }
+        }
+    }
+    if let Some((i, side, _)) = worst {
+        places[i] = side;
+        return false;
+    }
+    // nu_j = sigma_j (h_j d_j - lambda . c_j), at the converged point d = 0.
+    let mut most: Option<(usize, f64)> = None;
+    for (i, place) in places.iter().enumerate() {
+        let nu = match place {
+            Place::Lower => -lambda.dot(&columns[i]),
+            Place::Upper => lambda.dot(&columns[i]),
+            Place::Basic => continue,
+        };
+        if nu < -1e-9 && most.is_none_or(|w| nu < w.1) {
+            most = Some((i, nu));
+        }
+    }
+    if let Some((i, _)) = most {
+        places[i] = Place::Basic;
+        return false;
+    }
+    true
+}
+
+/// The margin on the face: that of a working-set cable on its lower limit
+/// (they all share it at convergence).
+fn lp_face_margin(theta: &[f64], lp: &crate::data::LpData, places: &[Place]) -> f64 {
+    places
+        .iter()
+        .enumerate()
+        .find_map(|(i, p)| match p {
+            Place::Lower => Some((theta[i] - lp.lower[i]) / lp.lower_slope[i]),
+            Place::Upper => Some((lp.upper[i] - theta[i]) / lp.upper_slope[i]),
+            Place::Basic => None,
+        })
+        .unwrap_or(f64::NAN)
+}
+
+/// The answer at the converged iterate: the margin of each cable's
+/// tensions, the distribution in `out`; -inf where a cable sags to the
+/// ground.
+fn finish(
+    model: &Manipulator,
+    s: &mut crate::data::IkScratch,
+    iterations: usize,
+    residual: &Vector6<f64>,
+    out: &mut IkSolution,
+) -> Result<f64> {
+    let mut margin = f64::INFINITY;
+    for (i, spec) in model.cables().iter().enumerate() {
+        let (low, high) = catenary::tension_range(s.state.forces[i], s.free[i].0, spec.cable);
+        margin = margin.min(distance(low, high, spec.tension_min, spec.tension_max));
+        s.active[i] = 0;
+    }
+    write_solution(
+        model,
+        CableModel::Catenary,
+        &s.geometry,
+        &s.active,
+        &s.state.lengths,
+        &s.state.forces,
+        Some(&s.free),
+        u32::try_from(iterations).unwrap_or(u32::MAX),
+        wrench_merit(model, residual).sqrt(),
+        out,
+    )?;
+    match clear_of_ground(model, &s.geometry, out) {
+        Ok(()) => Ok(margin),
+        Err(CableError::SlackCable { .. }) => Ok(f64::NEG_INFINITY),
+        Err(e) => Err(e),
+    }
+}
