@@ -184,6 +184,78 @@ def test_line_margins_a_dense_tableau_missed() -> None:
     np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
 
 
+def reference_margin_or_face(robot: fc.Manipulator, q) -> tuple[float, bool]:
+    """The scipy reference's catenary margin, and whether its optimum is a
+    vertex; on a face (fewer limits active) SLSQP's optimum as it stands."""
+    args = (
+        robot.towers,
+        robot.attachments,
+        q,
+        robot.mass,
+        robot.gravity,
+        robot.ea,
+        robot.w,
+        robot.tension_min,
+        robot.tension_max,
+    )
+    try:
+        return float(ref.catenary_max_margin(*args)["margin"]), True
+    except RuntimeError:
+        return float(ref.catenary_max_margin(*args, vertex=False)["margin"]), False
+
+
+@pytest.mark.parametrize("m", [12, 24])
+def test_catenary_margin_of_many_cables_matches_scipy(m: int) -> None:
+    # Poses of the ring family whose optimum is a vertex and ones on a face,
+    # where the program's vertices take turns (the steps then follow the
+    # face's equality QP).
+    robot = ring(m)
+    q = poses(np.random.default_rng(100 + m), 16, (0.0, 0.0, 8.5, 0, 0, 0), 1.0, 0.5, 0.03)
+    got = robot.wrench_feasible(q, "catenary")
+    want, vertex = zip(*(reference_margin_or_face(robot, p) for p in q), strict=True)
+    np.testing.assert_allclose(got.margin, want, rtol=0, atol=1e-6)
+    assert any(vertex)
+
+
+def test_catenary_margin_on_a_face_matches_slsqp() -> None:
+    # Ring poses of 24 cables where the program's optimum is a face: the
+    # reference finds no vertex, and the vertex steps alone cycle.
+    robot = ring(24)
+    q = np.array(
+        [
+            [
+                -0.8184939087617562,
+                0.16066477197370133,
+                8.613124677954215,
+                0.026012125401934885,
+                0.021621252385063024,
+                -0.0067151682446669365,
+            ],
+            [
+                0.7214028190953554,
+                -0.505706519355785,
+                8.312200150901573,
+                -0.010311234491275221,
+                -0.0013136843164636564,
+                -0.02835257500619596,
+            ],
+            [
+                0.8276753353463258,
+                -0.04770585606249389,
+                8.133261350368908,
+                -0.0023480871581474487,
+                0.002728287138708485,
+                -0.012626808834230147,
+            ],
+        ]
+    )
+    got = robot.wrench_feasible(q, "catenary")
+    for p, margin in zip(q, got.margin, strict=True):
+        want, vertex = reference_margin_or_face(robot, p)
+        assert not vertex
+        assert abs(margin - want) <= 1e-6, (margin, want)
+
+
 def test_catenary_margin_of_eight_cables_matches_scipy() -> None:
     robot = cogiro_fixed()
     q = poses(np.random.default_rng(9), 24, CENTRES["cogiro"], *SPREAD["cogiro"])
