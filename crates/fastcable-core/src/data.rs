@@ -76,6 +76,8 @@ pub(crate) struct LpData {
     pub(crate) upper: Vec<f64>,
     pub(crate) upper_slope: Vec<f64>,
     pub(crate) margin: crate::margin_lp::MarginScratch,
+    /// The dense program's maximising tensions.
+    pub(crate) tensions_out: Vec<f64>,
 }
 
 impl LpData {
@@ -105,6 +107,7 @@ impl LpData {
             upper: Vec::with_capacity(m),
             upper_slope: Vec::with_capacity(m),
             margin: crate::margin_lp::MarginScratch::default(),
+            tensions_out: Vec::with_capacity(m),
         }
     }
 }

@@ -201,31 +201,57 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
             MarginOutcome::Stalled => {}
         }
     }
-    crate::linalg::eliminate6(
+    let rows = cables.iter().enumerate().flat_map(|(i, c)| {
+        // T >= t_min + s, and T <= t_max - s
+        let upper = c.tension_max.is_finite().then_some((i, 1.0, 1.0, c.tension_max));
+        std::iter::once((i, -1.0, 1.0, -c.tension_min)).chain(upper)
+    });
+    match dense_margin(
         &s.columns[..m],
         &required_wrench(model),
-        &mut lp.work,
-        &mut lp.basis,
-        "wrench matrix (no tensions balance the platform)",
-    )?;
-    // The free tensions in units of the platform's weight per cable.
-    lp.unit.fill(model.weight() / m as f64);
+        model.weight() / m as f64,
+        rows,
+        lp,
+    )? {
+        Some(v) => {
+            s.signed[..m].copy_from_slice(&lp.tensions_out);
+            line_basis_keys(cables, lp);
+            Ok(Some(v))
+        }
+        None => Ok(None),
+    }
+}
+
+/// The program `max s  s.t.  sum_i w_i T_i = f` and `rows`, each
+/// `(i, a, b, h)` the limit `a T_i + b s <= h` of cable i, by the dense
+/// simplex in the m - 6 tensions left free by eliminating six through the
+/// equilibrium (in units of `unit`, N), and s: its dual has m - 5 rows.
+/// The maximising tensions go into `lp.tensions_out`; `None` where s is
+/// unbounded.
+///
+/// # Errors
+/// [`CableError::Singular`] where no tensions balance the platform.
+pub(crate) fn dense_margin(
+    columns: &[Vector6<f64>],
+    f: &Vector6<f64>,
+    unit: f64,
+    rows: impl Iterator<Item = (usize, f64, f64, f64)>,
+    lp: &mut crate::data::LpData,
+) -> Result<Option<f64>> {
+    let m = columns.len();
+    let singular = "wrench matrix (no tensions balance the platform)";
+    crate::linalg::eliminate6(columns, f, &mut lp.work, &mut lp.basis, singular)?;
+    lp.unit.fill(unit);
     affine_unknowns(lp, m);
     let k = m - 6;
     let n = k + 1;
     lp.g.clear();
     lp.h.clear();
-    for (i, c) in cables.iter().enumerate() {
+    for (i, a, b, h) in rows {
         let (row, e) = (&lp.coef[i * n..i * n + k], lp.coef[i * n + k]);
-        // T >= t_min + s, and T <= t_max - s
-        lp.g.extend(row.iter().map(|v| -v));
-        lp.g.push(1.0);
-        lp.h.push(e - c.tension_min);
-        if c.tension_max.is_finite() {
-            lp.g.extend_from_slice(row);
-            lp.g.push(1.0);
-            lp.h.push(c.tension_max - e);
-        }
+        lp.g.extend(row.iter().map(|v| a * v));
+        lp.g.push(b);
+        lp.h.push(h - a * e);
     }
     let p = lp.h.len();
     lp.c.clear();
@@ -233,17 +259,16 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
     lp.c[k] = 1.0;
     match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false) {
         LpOutcome::Optimal(v) => {
-            for (i, t) in s.signed[..m].iter_mut().enumerate() {
+            lp.tensions_out.clear();
+            for i in 0..m {
                 let row = &lp.coef[i * n..(i + 1) * n];
-                *t = row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>();
+                lp.tensions_out
+                    .push(row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>());
             }
-            line_basis_keys(cables, lp);
             Ok(Some(v))
         }
         LpOutcome::Unbounded => Ok(None),
-        LpOutcome::Infeasible => Err(CableError::Singular {
-            what: "wrench matrix (no tensions balance the platform)",
-        }),
+        LpOutcome::Infeasible => Err(CableError::Singular { what: singular }),
     }
 }
 

@@ -98,11 +98,26 @@ pub(super) fn tension_slp(
     // The tension a length error at the length tolerance makes.
     let tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
     let (s, lp) = (&mut data.ik, &mut data.lp);
-    // Every cable onto its curve at the line model's tension.
+    // Every cable onto its curve at the line model's tension, or where that
+    // is too low for a catenary of its weight on its chord (a deep loop),
+    // at its weight: the steps start anywhere on the curves.
     for i in 0..m {
         let (g, spec) = (&s.geometry[i], &cables[i]);
-        let start = (s.state.forces[i], s.state.lengths[i]);
-        let Some((f, l)) = onto_tension(spec, g, start, s.signed[i], opts.length_tolerance) else {
+        let tol = opts.length_tolerance;
+        let straight = |t: f64| {
+            let f = EndForces {
+                horizontal: t * (g.span / g.chord),
+                vertical_a: t * (g.height / g.chord),
+            };
+            (
+                f,
+                crate::line::line_unstrained_length(g.chord + g.wrap_length, t, spec.cable.ea),
+            )
+        };
+        let weight = spec.cable.w * g.chord;
+        let Some((f, l)) = onto_tension(spec, g, (s.state.forces[i], s.state.lengths[i]), s.signed[i], tol)
+            .or_else(|| onto_tension(spec, g, straight(s.signed[i].max(weight)), s.signed[i].max(weight), tol))
+        else {
             return Ok(None);
         };
         (s.state.forces[i], s.state.lengths[i]) = (f, l);
@@ -134,10 +149,11 @@ pub(super) fn tension_slp(
             s.columns[i] = column;
             s.signed[i] = rates.low;
             s.free[i] = rates.free;
-            s.b[i] = rates.force;
-            lp.unit[i] = rates.length;
-            lp.upper[i] = rates.low + rates.k * (spec.tension_max - rates.high);
-            lp.upper_slope[i] = rates.k;
+            s.step[i] = (rates.length, rates.force);
+            lp.upper[i] = rates.low + (spec.tension_max - rates.high) / rates.rise;
+            lp.upper_slope[i] = 1.0 / rates.rise;
+            lp.trust[i] = spec.tension_max - rates.high + rates.rise * rates.low;
+            lp.radius[i] = rates.rise;
         }
         let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
         if balanced && last_step <= tolerance {
@@ -163,16 +179,42 @@ pub(super) fn tension_slp(
             upper: &lp.upper,
             upper_slope: &lp.upper_slope,
         };
-        if mode == Mode::Vertex {
-            if !matches!(
+        let six_rows = mode == Mode::Vertex
+            && lp.radius[..m].iter().all(|r| *r > 0.0)
+            && matches!(
                 max_margin(&s.columns[..m], &rhs, limits, &mut lp.margin),
                 MarginOutcome::Optimal(_)
-            ) {
-                return Ok(None);
+            )
+            && lp.margin.tensions.iter().all(|t| *t >= floor);
+        if mode == Mode::Vertex && !six_rows {
+            // Below the floor, or a highest tension that rises as the lowest
+            // falls: the dense program with every cable's three rows,
+            // theta >= t_min + s, theta >= floor and the linearised
+            // highest <= t_max - s.
+            let rows: Vec<(usize, f64, f64, f64)> = cables
+                .iter()
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    [
+                        (i, -1.0, 1.0, -c.tension_min),
+                        (i, -1.0, 0.0, -floor),
+                        (i, lp.radius[i], 1.0, lp.trust[i]),
+                    ]
+                })
+                .collect();
+            let outcome = super::dense_margin(&s.columns[..m], &rhs, model.weight() / m as f64, rows.into_iter(), lp);
+            match outcome {
+                Ok(Some(_)) => lp.last[..m].copy_from_slice(&lp.tensions_out[..m]),
+                Ok(None) => return Ok(None),
+                // No distribution keeps every cable above its floor.
+                Err(_) => return Ok(Some(f64::NEG_INFINITY)),
             }
+            previous.clear();
+        } else if mode == Mode::Vertex {
             let places = lp.margin.places();
             // A vertex left for another and back: the face they share.
             if iterations >= 2
+                && previous.len() == m
                 && places != previous.as_slice()
                 && last_step > tolerance
                 && cycling(lp, s.signed.as_slice())
@@ -195,25 +237,30 @@ pub(super) fn tension_slp(
             };
             lp.last[..m].copy_from_slice(&target[..m]);
         }
-        if lp.last[..m].iter().any(|t| *t < floor) {
-            return Ok(None);
-        }
-        // The whole step scaled to keep every cable within the trust.
+        // The whole step scaled to keep every cable within the trust, and
+        // above its floor (the face's QP knows no limits off its set).
         let scale = (0..m).fold(1.0, |a: f64, i| {
-            let d = (lp.last[i] - s.signed[i]).abs();
-            a.min(TRUST * s.signed[i] / d.max(f64::MIN_POSITIVE))
+            let (theta, target) = (s.signed[i], lp.last[i]);
+            let d = (target - theta).abs();
+            let a = a.min(TRUST * theta / d.max(f64::MIN_POSITIVE));
+            if target < floor {
+                a.min(0.5 * (theta - floor) / (theta - target))
+            } else {
+                a
+            }
         });
         last_step = if scale < 1.0 { f64::INFINITY } else { 0.0 };
         for i in 0..m {
             let d = scale * (lp.last[i] - s.signed[i]);
             last_step = last_step.max(d.abs());
             let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
+            let (length_rate, force_rate) = s.step[i];
             let predicted = (
                 EndForces {
-                    horizontal: f.horizontal + s.b[i].x * d,
-                    vertical_a: f.vertical_a + s.b[i].y * d,
+                    horizontal: f.horizontal + force_rate.x * d,
+                    vertical_a: f.vertical_a + force_rate.y * d,
                 },
-                l0 + d * lp.unit[i],
+                l0 + d * length_rate,
             );
             let Some(state) = onto_tension(
                 &cables[i],
@@ -251,15 +298,16 @@ struct CurveRates {
     /// dF/dtheta (N/N) and dl0/dtheta (m/N) along the curve.
     force: Vector2<f64>,
     length: f64,
-    /// d theta / d highest (the program's upper slope).
-    k: f64,
+    /// d highest / d theta (positive where both fall as the cable
+    /// lengthens; a slack cable's highest tension can rise instead).
+    rise: f64,
     /// The free length and its derivatives in (H, V_A, l0).
     free: (f64, [f64; 3]),
 }
 
 /// The rates of cable `spec` at forces `f`, length `l0` on end points `g`;
-/// `None` where its compliance is singular or its tensions do not both fall
-/// as it lengthens.
+/// `None` where its compliance is singular or its lowest tension does not
+/// fall as it lengthens.
 fn curve_rates(spec: &CableSpec, g: &crate::geometry::CableGeometry, f: EndForces, l0: f64) -> Option<CurveRates> {
     let (ev, _, free) = map_residual(spec, g, f, l0);
     let cinv = compliance_inverse(&ev)?;
@@ -267,12 +315,12 @@ fn curve_rates(spec: &CableSpec, g: &crate::geometry::CableGeometry, f: EndForce
     let (_, [lh, lv, lt]) = free;
     let dfree = lh * rate.x + lv * rate.y + lt;
     let ((low, dlow), (high, dhigh)) = tension_rates(f, rate, free.0, dfree, spec.cable.w);
-    (dlow < 0.0 && dhigh < 0.0).then(|| CurveRates {
+    (dlow < 0.0).then(|| CurveRates {
         low,
         high,
         force: rate / dlow,
         length: 1.0 / dlow,
-        k: dlow / dhigh,
+        rise: dhigh / dlow,
         free,
     })
 }
@@ -383,7 +431,7 @@ fn face_step(
     b[sr] = -1.0;
     let mut f = 0;
     for i in 0..m {
-        let h = curvature(&cables[i], s, lp, i, lambda, length_tolerance)?;
+        let h = curvature(&cables[i], s, i, lambda, length_tolerance)?;
         let c = s.columns[i];
         match on_limit(places[i], i, s.signed[i], lp) {
             None => {
@@ -427,7 +475,6 @@ fn face_step(
 fn curvature(
     spec: &CableSpec,
     s: &crate::data::IkScratch,
-    lp: &crate::data::LpData,
     i: usize,
     lambda: &Vector6<f64>,
     length_tolerance: f64,
@@ -435,16 +482,17 @@ fn curvature(
     let theta = s.signed[i];
     let delta = 1e-6 * theta;
     let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
+    let (length_rate, force_rate) = s.step[i];
     let start = (
         EndForces {
-            horizontal: f.horizontal + s.b[i].x * delta,
-            vertical_a: f.vertical_a + s.b[i].y * delta,
+            horizontal: f.horizontal + force_rate.x * delta,
+            vertical_a: f.vertical_a + force_rate.y * delta,
         },
-        l0 + lp.unit[i] * delta,
+        l0 + length_rate * delta,
     );
     let (fa, la) = onto_tension(spec, &s.geometry[i], start, theta + delta, length_tolerance)?;
     let ahead = curve_rates(spec, &s.geometry[i], fa, la)?;
-    let second = (ahead.force - s.b[i]) / delta;
+    let second = (ahead.force - force_rate) / delta;
     Some(-lambda.dot(&(s.maps[i] * second)))
 }
 
