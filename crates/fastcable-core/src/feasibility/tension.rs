@@ -129,7 +129,8 @@ pub(super) fn tension_slp(
     lp.upper.resize(m, 0.0);
     lp.upper_slope.resize(m, 0.0);
     let mut mode = Mode::Vertex;
-    let mut previous: Vec<Place> = Vec::new();
+    // The last two vertices' places: a cycle returns to the one before.
+    let (mut previous, mut before): (Vec<Place>, Vec<Place>) = (Vec::new(), Vec::new());
     let mut last_step = f64::INFINITY;
     let mut changes = 0;
     for iterations in 0..=opts.max_iterations as usize {
@@ -210,14 +211,14 @@ pub(super) fn tension_slp(
                 Err(_) => return Ok(Some(f64::NEG_INFINITY)),
             }
             previous.clear();
+            before.clear();
         } else if mode == Mode::Vertex {
             let places = lp.margin.places();
             // A vertex left for another and back: the face they share.
-            if iterations >= 2
-                && previous.len() == m
+            if previous.len() == m
                 && places != previous.as_slice()
+                && places == before.as_slice()
                 && last_step > tolerance
-                && cycling(lp, s.signed.as_slice())
             {
                 let shared = places
                     .iter()
@@ -226,6 +227,7 @@ pub(super) fn tension_slp(
                     .collect();
                 mode = Mode::Face(shared, -lp.margin.dual);
             } else {
+                std::mem::swap(&mut before, &mut previous);
                 previous.clear();
                 previous.extend_from_slice(places);
                 lp.last[..m].copy_from_slice(&lp.margin.tensions);
@@ -275,19 +277,6 @@ pub(super) fn tension_slp(
         }
     }
     Ok(None)
-}
-
-/// Whether the program's new vertex is, to a tenth of the last step, the
-/// one before the last (`lp.last`: the last vertex's tensions, `theta` the
-/// iterate between them): the steps go back and forth.
-fn cycling(lp: &crate::data::LpData, theta: &[f64]) -> bool {
-    let new = &lp.margin.tensions;
-    let (mut back, mut step) = (0.0f64, 0.0f64);
-    for i in 0..theta.len() {
-        step = step.max((lp.last[i] - theta[i]).abs());
-        back = back.max((new[i] - theta[i]).abs());
-    }
-    back > 0.1 * step
 }
 
 /// A cable's rates along its curve at forces `f` and length `l0`.
@@ -409,7 +398,8 @@ fn on_limit(place: Place, i: usize, theta: f64, lp: &crate::data::LpData) -> Opt
 /// ```
 ///
 /// solved as they stand (a free cable's curvature can be far below its
-/// column's scale, so it is not divided by). `None` for a singular system.
+/// column's scale, so it is not divided by). `None` for a singular system,
+/// or a QP that is not concave on the face (its KKT point a saddle).
 fn face_step(
     cables: &[CableSpec],
     s: &crate::data::IkScratch,
@@ -452,6 +442,18 @@ fn face_step(
                 b[sr] += h * gamma * beta;
             }
         }
+    }
+    // The face's QP is concave (its answer a maximum, not a saddle) where
+    // the KKT matrix has one negative eigenvalue per unknown, d_F and s'.
+    let negative = a
+        .clone()
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .filter(|e| **e < 0.0)
+        .count();
+    if negative != el + 1 {
+        return None;
     }
     let x = a.lu().solve(&b)?;
     *lambda = Vector6::from_iterator((0..6).map(|k| x[el + k]));
