@@ -219,7 +219,8 @@ def test_catenary_margin_of_many_cables_matches_scipy(m: int) -> None:
 
 def test_catenary_margin_on_a_face_matches_slsqp() -> None:
     # Ring poses of 24 cables where the program's optimum is a face: the
-    # reference finds no vertex, and the vertex steps alone cycle.
+    # reference finds no vertex, and the vertex steps alone cycle (the last
+    # through three vertices).
     robot = ring(24)
     q = np.array(
         [
@@ -246,6 +247,14 @@ def test_catenary_margin_on_a_face_matches_slsqp() -> None:
                 -0.0023480871581474487,
                 0.002728287138708485,
                 -0.012626808834230147,
+            ],
+            [
+                -0.7566239159849466,
+                -0.9002203280287318,
+                8.551696309421684,
+                0.003809768525962251,
+                -0.0008669348718523956,
+                -0.025891463041344084,
             ],
         ]
     )

@@ -5,8 +5,8 @@
 //! guesses), catenary and line IK of one pose, catenary and line FK of one
 //! length set, the same for the shipped 8-cable CoGiRo (with and without
 //! its pulleys) and for FAST over 0.15 m pulleys, the wrench-feasibility
-//! margin of one pose, and a 10^5-pose catenary IK batch on 1 and on 2
-//! threads.
+//! margin of one pose, a 10^5-pose catenary IK batch on 1 and on 2
+//! threads, and IK and the margins of rings of 8, 16 and 32 cables.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -303,5 +303,87 @@ fn feasibility(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, single_cable, kinematics, general_robots, feasibility, scaling);
+/// A ring of m cables with FAST's cable (the family of
+/// `benches/bench_many_cables.py`): anchors on a 20 m circle at 18 m,
+/// attachments on the platform's 0.5 m circle turned by +-0.3 rad and
+/// raised by +-0.1 m in turn, 40 kg of platform per cable, limits 50-5000 N.
+fn ring(m: usize) -> Manipulator {
+    let cable = Manipulator::fast().cables()[0].cable;
+    let cables = (0..m)
+        .map(|i| {
+            let theta = std::f64::consts::TAU * i as f64 / m as f64;
+            let sign = if i % 2 == 1 { 1.0 } else { -1.0 };
+            let a = theta + 0.3 * sign;
+            fastcable_core::CableSpec::new(
+                [20.0 * theta.cos(), 20.0 * theta.sin(), 18.0],
+                [0.5 * a.cos(), 0.5 * a.sin(), 0.1 * sign],
+                cable,
+            )
+            .with_limits(50.0, 5000.0)
+        })
+        .collect();
+    Manipulator::new(cables, 40.0 * m as f64, 9.81, [0.0, 0.0, 9.0, 0.0, 0.0, 0.0]).unwrap()
+}
+
+/// IK and the margins of the ring family, each per pose over the same 64
+/// poses (x, y within 1 m, z 8-9 m, tilts within 0.03 rad): the margins'
+/// cost against IK's at each number of cables, side by side in one run.
+fn many_cables(c: &mut Criterion) {
+    let opts = KinematicsOptions::default();
+    let poses: Vec<Pose> = (0..64)
+        .map(|k| {
+            let u = |a: f64| ((f64::from(k) + 0.5) * a).fract();
+            [
+                2.0 * u(0.618_034) - 1.0,
+                2.0 * u(0.414_214) - 1.0,
+                8.0 + u(0.732_051),
+                0.06 * u(0.236_068) - 0.03,
+                0.06 * u(0.645_751) - 0.03,
+                0.06 * u(0.316_625) - 0.03,
+            ]
+        })
+        .collect();
+    for m in [8usize, 16, 32] {
+        let robot = ring(m);
+        let free = feasibility::without_limits(&robot).unwrap();
+        let mut data = Data::new(&robot);
+        let mut out = IkSolution::new(&robot);
+        let mut g = c.benchmark_group(format!("ring_{m}_64_poses"));
+        g.sample_size(20);
+        for kind in [CableModel::Line, CableModel::Catenary] {
+            let name = if kind == CableModel::Line { "line" } else { "catenary" };
+            g.bench_function(format!("ik_{name}"), |b| {
+                b.iter(|| {
+                    poses
+                        .iter()
+                        .filter(|q| ik::ik_into(&robot, kind, black_box(q), &mut data, &opts, &mut out).is_ok())
+                        .count()
+                })
+            });
+            g.bench_function(format!("margin_{name}"), |b| {
+                b.iter(|| {
+                    poses
+                        .iter()
+                        .map(|q| {
+                            data.reset();
+                            feasibility::wrench_margin(&robot, &free, kind, black_box(q), &mut data, &opts, &mut out)
+                                .map_or(f64::NAN, |v| v.max(-1e9))
+                        })
+                        .sum::<f64>()
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(
+    benches,
+    single_cable,
+    kinematics,
+    general_robots,
+    feasibility,
+    scaling,
+    many_cables
+);
 criterion_main!(benches);

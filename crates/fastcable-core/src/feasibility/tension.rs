@@ -56,6 +56,9 @@ use super::{distance, line_margin};
 /// cable's: the whole step is scaled down to keep every cable within it.
 const TRUST: f64 = 0.5;
 
+/// The longest cycle of vertices looked for.
+const CYCLE: usize = 6;
+
 /// The working-set changes a face's Newton may make before it gives up.
 const FACE_CHANGES: usize = 8;
 
@@ -129,8 +132,9 @@ pub(super) fn tension_slp(
     lp.upper.resize(m, 0.0);
     lp.upper_slope.resize(m, 0.0);
     let mut mode = Mode::Vertex;
-    // The last two vertices' places: a cycle returns to the one before.
-    let (mut previous, mut before): (Vec<Place>, Vec<Place>) = (Vec::new(), Vec::new());
+    // The last vertices' places, newest last: a cycle returns to one of
+    // them other than the last.
+    let mut history: Vec<Vec<Place>> = Vec::with_capacity(CYCLE);
     let mut last_step = f64::INFINITY;
     let mut changes = 0;
     for iterations in 0..=opts.max_iterations as usize {
@@ -210,27 +214,33 @@ pub(super) fn tension_slp(
                 // No distribution keeps every cable above its floor.
                 Err(_) => return Ok(Some(f64::NEG_INFINITY)),
             }
-            previous.clear();
-            before.clear();
+            history.clear();
         } else if mode == Mode::Vertex {
             let places = lp.margin.places();
-            // A vertex left for another and back: the face they share.
-            if previous.len() == m
-                && places != previous.as_slice()
-                && places == before.as_slice()
-                && last_step > tolerance
-            {
-                let shared = places
-                    .iter()
-                    .zip(&previous)
-                    .map(|(a, b)| if a == b { *a } else { Place::Basic })
-                    .collect();
-                mode = Mode::Face(shared, -lp.margin.dual);
-            } else {
-                std::mem::swap(&mut before, &mut previous);
-                previous.clear();
-                previous.extend_from_slice(places);
-                lp.last[..m].copy_from_slice(&lp.margin.tensions);
+            // A vertex left for others and back: the face they share, the
+            // limits active at every vertex of the cycle.
+            let back = history.iter().rposition(|h| h.as_slice() == places);
+            match back {
+                Some(k) if k + 1 < history.len() && last_step > tolerance => {
+                    let shared = (0..m)
+                        .map(|i| {
+                            let p = places[i];
+                            if history[k..].iter().all(|h| h[i] == p) {
+                                p
+                            } else {
+                                Place::Basic
+                            }
+                        })
+                        .collect();
+                    mode = Mode::Face(shared, -lp.margin.dual);
+                }
+                _ => {
+                    if history.len() == CYCLE {
+                        history.remove(0);
+                    }
+                    history.push(places.to_vec());
+                    lp.last[..m].copy_from_slice(&lp.margin.tensions);
+                }
             }
         }
         if let Mode::Face(places, lambda) = &mut mode {
