@@ -648,12 +648,13 @@ class Manipulator:
         """Wrench feasibility of ``poses`` (6,) or (n, 6): ``feasible`` and ``margin`` (N).
 
         The line model's margin is the linear program over the distributions
-        (the unique tensions for six cables), solved exactly by the simplex
-        method; the catenary's, for six cables, is that of the unique
-        catenary distribution with each cable's lowest and highest tension,
-        and for more the same program on the catenary equations (sequential
-        linear programming from the line model's optimum, every cable kept
-        taut). Poses no catenary distribution holds get ``-inf``; where
+        (the unique tensions for six cables), solved exactly by the dual
+        simplex method on its six equilibrium rows; the catenary's, for six
+        cables, is that of the unique catenary distribution with each
+        cable's lowest and highest tension, and for more the same program on
+        the catenary equations (sequential linear programming in the cables'
+        lowest tensions from the line model's optimum, Newton on the optimal
+        face where it is not a vertex, every cable kept taut). Poses no catenary distribution holds get ``-inf``; where
         internal forces can raise every tension without bound, ``+inf``.
         ``feasible`` is where :meth:`ik` succeeds.
 

@@ -8,7 +8,9 @@
 //! ```
 //!
 //! F_i(l_i) the end forces of the catenary through cable i's two end points
-//! at length l_i. It is solved by sequential linear programming with the
+//! at length l_i. The SLP in the cables' lowest tensions (see `tension`)
+//! solves it where it applies and settles; where not, this one decides. It
+//! is solved by sequential linear programming with the
 //! cables' forces as unknowns beside their lengths, as the redundant IK's
 //! Newton (see `ik::redundant`): each step linearises every cable's closure
 //! (C_i dF_i + g_i dl_i = -r_i), the equilibrium and the tensions along
@@ -67,10 +69,8 @@ pub(super) fn catenary_margin_redundant(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<f64> {
-    if std::env::var_os("SLPOLD").is_none() {
-        if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
-            return Ok(margin);
-        }
+    if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
+        return Ok(margin);
     }
     match slp(model, q, data, opts, false, out) {
         Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),

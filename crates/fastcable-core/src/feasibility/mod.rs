@@ -10,13 +10,17 @@
 //! * Line model, six cables: the unique tensions T = W^-1 f.
 //! * Line model, more: the linear program
 //!   `max s  s.t.  W T = f,  t_min + s <= T <= t_max - s`, solved exactly
+//!   by the dual simplex on its six equilibrium rows (see
+//!   [`crate::margin_lp`]), or with an infinite limit by the dense simplex
 //!   (see [`crate::lp`]) in the tensions the equilibrium leaves free.
 //! * Catenary, six cables: the catenary IK of the robot without its limits
 //!   (the distribution is unique), its lowest and highest tension along
 //!   each cable; -inf where no catenary can hold the pose (a cable would
 //!   push, or sag to the ground).
 //! * Catenary, more cables: the same linear program on the catenary
-//!   equations, by sequential linear programming (see [`catenary`]).
+//!   equations, by sequential linear programming in the cables' lowest
+//!   tensions (see [`tension`]), or where that does not settle in their
+//!   lengths (see [`catenary`]).
 
 mod catenary;
 mod tension;
@@ -213,12 +217,15 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
         rows,
         lp,
     )? {
-        Some(v) => {
+        LpOutcome::Optimal(v) => {
             s.signed[..m].copy_from_slice(&lp.tensions_out);
             line_basis_keys(cables, lp);
             Ok(Some(v))
         }
-        None => Ok(None),
+        LpOutcome::Unbounded => Ok(None),
+        LpOutcome::Infeasible => Err(CableError::Singular {
+            what: "wrench matrix (no tensions balance the platform)",
+        }),
     }
 }
 
@@ -226,18 +233,19 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
 /// `(i, a, b, h)` the limit `a T_i + b s <= h` of cable i, by the dense
 /// simplex in the m - 6 tensions left free by eliminating six through the
 /// equilibrium (in units of `unit`, N), and s: its dual has m - 5 rows.
-/// The maximising tensions go into `lp.tensions_out`; `None` where s is
-/// unbounded.
+/// The maximising tensions go into `lp.tensions_out`; `Infeasible` where
+/// no tensions meet the rows, `Unbounded` where s grows without bound.
 ///
 /// # Errors
-/// [`CableError::Singular`] where no tensions balance the platform.
+/// [`CableError::Singular`] where the columns do not span the six
+/// directions of a wrench.
 pub(crate) fn dense_margin(
     columns: &[Vector6<f64>],
     f: &Vector6<f64>,
     unit: f64,
     rows: impl Iterator<Item = (usize, f64, f64, f64)>,
     lp: &mut crate::data::LpData,
-) -> Result<Option<f64>> {
+) -> Result<LpOutcome> {
     let m = columns.len();
     let singular = "wrench matrix (no tensions balance the platform)";
     crate::linalg::eliminate6(columns, f, &mut lp.work, &mut lp.basis, singular)?;
@@ -265,10 +273,9 @@ pub(crate) fn dense_margin(
                 lp.tensions_out
                     .push(row[k] + row[..k].iter().zip(&lp.scratch.x[..k]).map(|(c, z)| c * z).sum::<f64>());
             }
-            Ok(Some(v))
+            Ok(LpOutcome::Optimal(v))
         }
-        LpOutcome::Unbounded => Ok(None),
-        LpOutcome::Infeasible => Err(CableError::Singular { what: singular }),
+        other => Ok(other),
     }
 }
 

@@ -44,6 +44,7 @@ use crate::force::CableModel;
 use crate::ik::{
     clear_of_ground, compliance_inverse, map_residual, straight_start, tension_rates, write_solution, IkSolution,
 };
+use crate::lp::LpOutcome;
 use crate::margin_lp::{max_margin, Limits, MarginOutcome, Place};
 use crate::model::{CableSpec, Manipulator};
 use crate::options::KinematicsOptions;
@@ -131,6 +132,8 @@ pub(super) fn tension_slp(
     lp.lower_slope.resize(m, 1.0);
     lp.upper.resize(m, 0.0);
     lp.upper_slope.resize(m, 0.0);
+    lp.rise.resize(m, 0.0);
+    lp.high_bound.resize(m, 0.0);
     let mut mode = Mode::Vertex;
     // The last vertices' places, newest last: a cycle returns to one of
     // them other than the last.
@@ -155,10 +158,11 @@ pub(super) fn tension_slp(
             s.signed[i] = rates.low;
             s.free[i] = rates.free;
             s.step[i] = (rates.length, rates.force);
-            lp.upper[i] = rates.low + (spec.tension_max - rates.high) / rates.rise;
+            // high + rise (theta' - theta) <= t_max - s
+            lp.rise[i] = rates.rise;
+            lp.high_bound[i] = spec.tension_max - rates.high + rates.rise * rates.low;
+            lp.upper[i] = lp.high_bound[i] / rates.rise;
             lp.upper_slope[i] = 1.0 / rates.rise;
-            lp.trust[i] = spec.tension_max - rates.high + rates.rise * rates.low;
-            lp.radius[i] = rates.rise;
         }
         let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
         if balanced && last_step <= tolerance {
@@ -185,7 +189,7 @@ pub(super) fn tension_slp(
             upper_slope: &lp.upper_slope,
         };
         let six_rows = mode == Mode::Vertex
-            && lp.radius[..m].iter().all(|r| *r > 0.0)
+            && lp.rise[..m].iter().all(|r| *r > 0.0)
             && matches!(
                 max_margin(&s.columns[..m], &rhs, limits, &mut lp.margin),
                 MarginOutcome::Optimal(_)
@@ -203,16 +207,16 @@ pub(super) fn tension_slp(
                     [
                         (i, -1.0, 1.0, -c.tension_min),
                         (i, -1.0, 0.0, -floor),
-                        (i, lp.radius[i], 1.0, lp.trust[i]),
+                        (i, lp.rise[i], 1.0, lp.high_bound[i]),
                     ]
                 })
                 .collect();
             let outcome = super::dense_margin(&s.columns[..m], &rhs, model.weight() / m as f64, rows.into_iter(), lp);
-            match outcome {
-                Ok(Some(_)) => lp.last[..m].copy_from_slice(&lp.tensions_out[..m]),
-                Ok(None) => return Ok(None),
+            match outcome? {
+                LpOutcome::Optimal(_) => lp.last[..m].copy_from_slice(&lp.tensions_out[..m]),
+                LpOutcome::Unbounded => return Ok(None),
                 // No distribution keeps every cable above its floor.
-                Err(_) => return Ok(Some(f64::NEG_INFINITY)),
+                LpOutcome::Infeasible => return Ok(Some(f64::NEG_INFINITY)),
             }
             history.clear();
         } else if mode == Mode::Vertex {
