@@ -78,8 +78,9 @@ pub(crate) struct LpData {
     pub(crate) margin: crate::margin_lp::MarginScratch,
     /// The dense program's maximising tensions.
     pub(crate) tensions_out: Vec<f64>,
-    /// The tension SLP's rate of each cable's highest tension over its
-    /// lowest, and the bound of its linearised upper row.
+    /// The tension SLP's highest tension of each cable, its rate over the
+    /// lowest's, and the bound of its linearised upper row.
+    pub(crate) high: Vec<f64>,
     pub(crate) rise: Vec<f64>,
     pub(crate) high_bound: Vec<f64>,
 }
@@ -112,6 +113,7 @@ impl LpData {
             upper_slope: Vec::with_capacity(m),
             margin: crate::margin_lp::MarginScratch::default(),
             tensions_out: Vec::with_capacity(m),
+            high: Vec::with_capacity(m),
             rise: Vec::with_capacity(m),
             high_bound: Vec::with_capacity(m),
         }

@@ -102,12 +102,22 @@ pub(super) fn tension_slp(
     // The tension a length error at the length tolerance makes.
     let tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
     let (s, lp) = (&mut data.ik, &mut data.lp);
+    lp.lower.clear();
+    lp.lower.extend(cables.iter().map(|c| c.tension_min));
+    lp.lower_slope.clear();
+    lp.lower_slope.resize(m, 1.0);
+    lp.upper.resize(m, 0.0);
+    lp.upper_slope.resize(m, 0.0);
+    lp.rise.resize(m, 0.0);
+    lp.high_bound.resize(m, 0.0);
+    lp.high.resize(m, 0.0);
     // Every cable onto its curve at the line model's tension, or where that
     // is too low for a catenary of its weight on its chord (a deep loop),
     // at its weight: the steps start anywhere on the curves.
     for i in 0..m {
         let (g, spec) = (&s.geometry[i], &cables[i]);
-        let tol = opts.length_tolerance;
+        // Closed loosely: the steps close them to the tolerance.
+        let tol = opts.length_tolerance.max(1e-6);
         let straight = |t: f64| {
             let f = EndForces {
                 horizontal: t * (g.span / g.chord),
@@ -119,21 +129,13 @@ pub(super) fn tension_slp(
             )
         };
         let weight = spec.cable.w * g.chord;
-        let Some((f, l)) = onto_tension(spec, g, (s.state.forces[i], s.state.lengths[i]), s.signed[i], tol)
+        let Some(on) = onto_tension(spec, g, (s.state.forces[i], s.state.lengths[i]), s.signed[i], tol)
             .or_else(|| onto_tension(spec, g, straight(s.signed[i].max(weight)), s.signed[i].max(weight), tol))
         else {
             return Ok(None);
         };
-        (s.state.forces[i], s.state.lengths[i]) = (f, l);
+        keep(i, &on, s, lp);
     }
-    lp.lower.clear();
-    lp.lower.extend(cables.iter().map(|c| c.tension_min));
-    lp.lower_slope.clear();
-    lp.lower_slope.resize(m, 1.0);
-    lp.upper.resize(m, 0.0);
-    lp.upper_slope.resize(m, 0.0);
-    lp.rise.resize(m, 0.0);
-    lp.high_bound.resize(m, 0.0);
     let mut mode = Mode::Vertex;
     // The last vertices' places, newest last: a cycle returns to one of
     // them other than the last.
@@ -141,28 +143,21 @@ pub(super) fn tension_slp(
     let mut last_step = f64::INFINITY;
     let mut changes = 0;
     for iterations in 0..=opts.max_iterations as usize {
-        // The linearisation at the iterate: each cable's column, lowest
-        // tension and the rates of its force and length along its curve.
+        // The linearisation at the iterate, from each cable's state on its
+        // curve and its rates there.
         let mut residual = wrench;
         let mut rhs = wrench;
         for i in 0..m {
             let (spec, f) = (&cables[i], s.state.forces[i]);
-            let Some(rates) = curve_rates(spec, &s.geometry[i], f, s.state.lengths[i]) else {
-                return Ok(None);
-            };
             let force = s.maps[i] * Vector2::new(f.horizontal, f.vertical_a);
-            let column = s.maps[i] * rates.force;
+            let column = s.maps[i] * s.step[i].1;
             residual -= force;
-            rhs -= force - column * rates.low;
+            rhs -= force - column * s.signed[i];
             s.columns[i] = column;
-            s.signed[i] = rates.low;
-            s.free[i] = rates.free;
-            s.step[i] = (rates.length, rates.force);
             // high + rise (theta' - theta) <= t_max - s
-            lp.rise[i] = rates.rise;
-            lp.high_bound[i] = spec.tension_max - rates.high + rates.rise * rates.low;
-            lp.upper[i] = lp.high_bound[i] / rates.rise;
-            lp.upper_slope[i] = 1.0 / rates.rise;
+            lp.high_bound[i] = spec.tension_max - lp.high[i] + lp.rise[i] * s.signed[i];
+            lp.upper[i] = lp.high_bound[i] / lp.rise[i];
+            lp.upper_slope[i] = 1.0 / lp.rise[i];
         }
         let balanced = wrench_ok(model, &residual, opts.wrench_tolerance);
         if balanced && last_step <= tolerance {
@@ -278,7 +273,7 @@ pub(super) fn tension_slp(
                 },
                 l0 + d * length_rate,
             );
-            let Some(state) = onto_tension(
+            let Some(on) = onto_tension(
                 &cables[i],
                 &s.geometry[i],
                 predicted,
@@ -287,20 +282,23 @@ pub(super) fn tension_slp(
             ) else {
                 return Ok(None);
             };
-            (s.state.forces[i], s.state.lengths[i]) = state;
+            keep(i, &on, s, lp);
         }
     }
     Ok(None)
 }
 
-/// A cable's rates along its curve at forces `f` and length `l0`.
-struct CurveRates {
+/// A cable's state on its curve and the rates along it there.
+#[derive(Debug, Clone, Copy)]
+struct OnCurve {
+    forces: EndForces,
+    length: f64,
     /// The lowest and highest tension (N).
     low: f64,
     high: f64,
     /// dF/dtheta (N/N) and dl0/dtheta (m/N) along the curve.
-    force: Vector2<f64>,
-    length: f64,
+    force_rate: Vector2<f64>,
+    length_rate: f64,
     /// d highest / d theta (positive where both fall as the cable
     /// lengthens; a slack cable's highest tension can rise instead).
     rise: f64,
@@ -308,40 +306,22 @@ struct CurveRates {
     free: (f64, [f64; 3]),
 }
 
-/// The rates of cable `spec` at forces `f`, length `l0` on end points `g`;
-/// `None` where its compliance is singular or its lowest tension does not
-/// fall as it lengthens.
-fn curve_rates(spec: &CableSpec, g: &crate::geometry::CableGeometry, f: EndForces, l0: f64) -> Option<CurveRates> {
-    let (ev, _, free) = map_residual(spec, g, f, l0);
-    let cinv = compliance_inverse(&ev)?;
-    let rate = -(cinv * Vector2::new(ev.d_length[0], ev.d_length[1]));
-    let (_, [lh, lv, lt]) = free;
-    let dfree = lh * rate.x + lv * rate.y + lt;
-    let ((low, dlow), (high, dhigh)) = tension_rates(f, rate, free.0, dfree, spec.cable.w);
-    (dlow < 0.0).then(|| CurveRates {
-        low,
-        high,
-        force: rate / dlow,
-        length: 1.0 / dlow,
-        rise: dhigh / dlow,
-        free,
-    })
-}
-
 /// The catenary through cable `spec`'s end points `g` whose lowest tension
-/// is `target` (N), by Newton from `start` (forces, length) in (H, V_A,
-/// l0): each step closes the cable to first order and moves along its curve
-/// to the target tension, halved until the horizontal force and the length
-/// stay positive. Done, after one more step, where the closure's residual
-/// and the length step are within `tolerance` of the chord (or rounding);
-/// `None` where that takes more than 30 steps.
+/// is `target` (N), with its rates, by Newton from `start` (forces, length)
+/// in (H, V_A, l0): each step closes the cable to first order and moves
+/// along its curve to the target tension, halved until the horizontal
+/// force and the length stay positive. Done, after one more step, where the
+/// closure's residual and the length step are within `tolerance` of the
+/// chord (or rounding): the rates are the last evaluation's, moved by that
+/// step to first order. `None` where that takes more than 30 steps, or the
+/// lowest tension does not fall as the cable lengthens.
 fn onto_tension(
     spec: &CableSpec,
     g: &crate::geometry::CableGeometry,
     start: (EndForces, f64),
     target: f64,
     tolerance: f64,
-) -> Option<(EndForces, f64)> {
+) -> Option<OnCurve> {
     let (mut f, mut l0) = start;
     for _ in 0..30 {
         let (ev, r, (free, [lh, lv, lt])) = map_residual(spec, g, f, l0);
@@ -353,7 +333,7 @@ fn onto_tension(
             vertical_a: f.vertical_a + correction.y,
         };
         let dfree = lh * rate.x + lv * rate.y + lt;
-        let ((low, dlow), _) = tension_rates(fc, rate, free, dfree, spec.cable.w);
+        let ((low, dlow), (high, dhigh)) = tension_rates(fc, rate, free, dfree, spec.cable.w);
         let dl = (target - low) / dlow;
         if !dl.is_finite() || !r.norm().is_finite() {
             return None;
@@ -362,11 +342,19 @@ fn onto_tension(
         // taken too: the tension then meets its target to rounding.
         let close = tolerance * g.chord + 8.0 * f64::EPSILON * l0.max(g.chord);
         if r.norm() <= close && dl.abs() <= close {
-            let last = EndForces {
-                horizontal: f.horizontal + correction.x + rate.x * dl,
-                vertical_a: f.vertical_a + correction.y + rate.y * dl,
-            };
-            return Some((last, l0 + dl));
+            return (dlow < 0.0).then(|| OnCurve {
+                forces: EndForces {
+                    horizontal: fc.horizontal + rate.x * dl,
+                    vertical_a: fc.vertical_a + rate.y * dl,
+                },
+                length: l0 + dl,
+                low: target,
+                high: high + dhigh * dl,
+                force_rate: rate / dlow,
+                length_rate: 1.0 / dlow,
+                rise: dhigh / dlow,
+                free: (free + dfree * dl, [lh, lv, lt]),
+            });
         }
         let mut t = 1.0;
         loop {
@@ -386,6 +374,16 @@ fn onto_tension(
         }
     }
     None
+}
+
+/// Keeps cable i's state and rates on its curve for the next linearisation.
+fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::data::LpData) {
+    (s.state.forces[i], s.state.lengths[i]) = (on.forces, on.length);
+    s.signed[i] = on.low;
+    s.free[i] = on.free;
+    s.step[i] = (on.length_rate, on.force_rate);
+    lp.rise[i] = on.rise;
+    lp.high[i] = on.high;
 }
 
 /// Each working-set cable's step as `beta + gamma s'` (s' the new margin):
@@ -506,9 +504,8 @@ fn curvature(
         },
         l0 + length_rate * delta,
     );
-    let (fa, la) = onto_tension(spec, &s.geometry[i], start, theta + delta, length_tolerance)?;
-    let ahead = curve_rates(spec, &s.geometry[i], fa, la)?;
-    let second = (ahead.force - force_rate) / delta;
+    let ahead = onto_tension(spec, &s.geometry[i], start, theta + delta, length_tolerance)?;
+    let second = (ahead.force_rate - force_rate) / delta;
     Some(-lambda.dot(&(s.maps[i] * second)))
 }
 
