@@ -1437,6 +1437,14 @@ _THREADS_SCRIPT = textwrap.dedent(
             rows[name] = None
         except (ValueError, RuntimeError) as exc:
             rows[name] = [type(exc).__name__, exc.row]
+    sys.path.insert(0, sys.argv[3])
+    from robots import heavy_ring
+    ring = heavy_ring(12, 0.3, 0.1, 480.0, limits=(50.0, 5000.0))
+    qr = np.tile([0.0, 0.0, 8.5, 0.0, 0.0, 0.0], (1000, 1))
+    qr[:, :3] += rng.uniform(-1.0, 1.0, (1000, 3)) * [1.0, 1.0, 0.5]
+    qr[:, 3:] += rng.uniform(-0.03, 0.03, (1000, 3))
+    for cable in ("line", "catenary"):
+        out["ring_" + cable] = ring.wrench_feasible(qr, cable, on_error="mask").margin
     np.savez(sys.argv[1], **out)
     with open(sys.argv[2], "w") as fh:
         json.dump(rows, fh)
@@ -1446,7 +1454,8 @@ _THREADS_SCRIPT = textwrap.dedent(
 
 def test_catenary_and_error_rows_independent_of_thread_count(tmp_path):
     """test_manipulator.py covers ik/fk/stiffness results; this covers the one-cable
-    functions (with bad rows) and which row a raising batch reports."""
+    functions (with bad rows), which row a raising batch reports, and a
+    12-cable ring's margins, both cable models."""
     script = tmp_path / "run.py"
     script.write_text(_THREADS_SCRIPT)
     results = {}
@@ -1457,7 +1466,10 @@ def test_catenary_and_error_rows_independent_of_thread_count(tmp_path):
             env["RAYON_NUM_THREADS"] = threads
         npz, js = tmp_path / f"{threads}.npz", tmp_path / f"{threads}.json"
         subprocess.run(
-            [sys.executable, str(script), str(npz), str(js)], env=env, check=True, timeout=120
+            [sys.executable, str(script), str(npz), str(js), str(Path(__file__).parent)],
+            env=env,
+            check=True,
+            timeout=120,
         )
         results[threads] = (np.load(npz), json.loads(js.read_text()))
     base, base_rows = results["1"]

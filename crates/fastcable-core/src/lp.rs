@@ -19,6 +19,9 @@ pub(crate) enum LpOutcome {
     Unbounded,
     /// No x >= 0 satisfies A x = b.
     Infeasible,
+    /// The simplex ended at a point that misses a row (rounding on an
+    /// ill-conditioned program): no answer, rather than a wrong one.
+    Failed,
 }
 
 /// The tableau and the basis of [`maximise`], reused from call to call.
@@ -185,7 +188,8 @@ pub(crate) fn maximise(
 /// of n rows, however many the constraints (the cheap form for a few
 /// variables under many inequalities). The optimal x goes into the
 /// scratch's `x` (the dual's multipliers), the constraints' multipliers
-/// into `y`; `warm` as for [`maximise`].
+/// into `y`; `warm` as for [`maximise`]. An optimum whose x misses a row
+/// (to 1e-9 of the row's scale) is [`LpOutcome::Failed`].
 pub(crate) fn maximise_free(
     g: &[f64],
     h: &[f64],
@@ -258,8 +262,13 @@ pub(crate) fn maximise_free(
                 }
                 s.dual_a = a;
             }
-            LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
+            if feasible(g, h, &s.x, p, n) {
+                LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
+            } else {
+                LpOutcome::Failed
+            }
         }
+        LpOutcome::Failed => LpOutcome::Failed,
     }
 }
 

@@ -429,12 +429,11 @@ mod tests {
         };
         let mut s = MarginScratch::default();
         let out = max_margin(w, f, limits, &mut s);
-        let reference = dense(w, f, limits);
-        let (MarginOutcome::Optimal(v), Some(r)) = (out, reference) else {
-            panic!("{out:?} against {reference:?}")
+        let MarginOutcome::Optimal(v) = out else {
+            panic!("{out:?} against {:?}", dense(w, f, limits))
         };
-        assert!((v - r).abs() <= 1e-8 * (1.0 + r.abs()), "{v} against {r}");
-        // The tensions balance the platform and meet every limit with margin v.
+        // Primal: the tensions balance the platform and meet every limit
+        // with margin v.
         let sum: Vector6<f64> = w.iter().zip(&s.tensions).map(|(c, t)| c * *t).sum();
         assert!((sum - f).norm() <= 1e-9 * f.norm(), "{sum:?}");
         for (i, t) in s.tensions.iter().enumerate() {
@@ -442,6 +441,47 @@ mod tests {
                 *t >= lower[i] + a[i] * v - 1e-8 && *t <= upper[i] - b[i] * v + 1e-8,
                 "{i}: {t}"
             );
+        }
+        // Dual: the multipliers of the active limits, mu_j = +-y.w_j, are
+        // non-negative, free cables have y.w_i = 0, and they price s at one;
+        // then their bound y.f - sum mu^L l + sum mu^U u equals v: a proof
+        // of optimality that does not rest on another solver.
+        if s.places().iter().filter(|p| **p == Place::Basic).count() == 6 {
+            // s at its cap, where some cable's range closes: no s above it
+            // is feasible.
+            let cap = (0..w.len())
+                .map(|i| (upper[i] - lower[i]) / (a[i] + b[i]))
+                .fold(f64::INFINITY, f64::min);
+            assert!((v - cap).abs() <= 1e-9 * (1.0 + cap.abs()), "{v} at the cap {cap}");
+            return;
+        }
+        let y = s.dual;
+        let scale = w.iter().fold(0.0, |m: f64, c| m.max(y.dot(c).abs())).max(1e-300);
+        let (mut price, mut bound) = (0.0, y.dot(f));
+        for (i, p) in s.places().iter().enumerate() {
+            let yw = y.dot(&w[i]);
+            match p {
+                Place::Lower => {
+                    assert!(yw >= -1e-9 * scale, "cable {i} at its lower limit: {yw}");
+                    price += a[i] * yw;
+                    bound -= yw * lower[i];
+                }
+                Place::Upper => {
+                    assert!(yw <= 1e-9 * scale, "cable {i} at its upper limit: {yw}");
+                    price -= b[i] * yw;
+                    bound -= yw * upper[i];
+                }
+                Place::Basic => assert!(yw.abs() <= 1e-9 * scale, "free cable {i}: {yw}"),
+            }
+        }
+        assert!((price - 1.0).abs() <= 1e-9, "s priced at {price}");
+        assert!(
+            (bound - v).abs() <= 1e-8 * (1.0 + v.abs()),
+            "dual bound {bound} against {v}"
+        );
+        // The dense simplex's optimum, where it has one, is the same.
+        if let Some(r) = dense(w, f, limits) {
+            assert!((r - v).abs() <= 1e-8 * (1.0 + v.abs()), "{r} against the optimum {v}");
         }
     }
 

@@ -276,7 +276,7 @@ fn slp(
                     break;
                 }
                 LpOutcome::Infeasible => {}
-                LpOutcome::Unbounded => {
+                LpOutcome::Unbounded | LpOutcome::Failed => {
                     return Err(CableError::NotConverged {
                         iterations,
                         residual: f64::INFINITY,

@@ -23,6 +23,7 @@
 //!   lengths (see [`catenary`]).
 
 mod catenary;
+mod face;
 mod tension;
 
 use nalgebra::Vector6;
@@ -225,6 +226,10 @@ pub(crate) fn line_margin(model: &Manipulator, q: &Pose, data: &mut Data) -> Res
         LpOutcome::Unbounded => Ok(None),
         LpOutcome::Infeasible => Err(CableError::Singular {
             what: "wrench matrix (no tensions balance the platform)",
+        }),
+        LpOutcome::Failed => Err(CableError::NotConverged {
+            iterations: 0,
+            residual: f64::NAN,
         }),
     }
 }

@@ -25,17 +25,13 @@
 //! order). At a vertex of the program (m - 5 limits active) these are
 //! Newton's steps on its active rows.
 //!
-//! Where the optimum is not a vertex (the program's optimal face is nearly
-//! flat, and its vertices take turns as the linearisation moves by a
-//! little), the steps cycle. Then the limits the cycling vertices share are
-//! the working set, and the steps are those of the equality-constrained QP
-//! on it with the Lagrangian's curvature, which is diagonal in theta:
-//! `h_i = -lambda . W_i F_i''` (F_i'' by a difference along the curve):
-//! Newton on the face's KKT conditions. Its answer is accepted where every
-//! other limit holds and the working set's multipliers are non-negative; a
-//! limit violated joins the set, a negative multiplier leaves it.
+//! Where the optimum is not a vertex, the steps cycle among the vertices of
+//! a nearly flat face; Newton on that face's KKT conditions takes over (see
+//! `face`). A step that would take a cable below its floor (1e-3 of the
+//! platform's weight per cable) takes the dense program with every cable's
+//! floor among its rows.
 
-use nalgebra::{DMatrix, DVector, Vector2, Vector6};
+use nalgebra::{Vector2, Vector6};
 
 use crate::catenary::{self, EndForces};
 use crate::data::Data;
@@ -51,6 +47,7 @@ use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_merit, wrench_ok};
 
+use super::face::{face_holds, face_step};
 use super::{distance, line_margin};
 
 /// The largest share of its lowest tension by which one step may change a
@@ -209,7 +206,7 @@ pub(super) fn tension_slp(
             let outcome = super::dense_margin(&s.columns[..m], &rhs, model.weight() / m as f64, rows.into_iter(), lp);
             match outcome? {
                 LpOutcome::Optimal(_) => lp.last[..m].copy_from_slice(&lp.tensions_out[..m]),
-                LpOutcome::Unbounded => return Ok(None),
+                LpOutcome::Unbounded | LpOutcome::Failed => return Ok(None),
                 // No distribution keeps every cable above its floor.
                 LpOutcome::Infeasible => return Ok(Some(f64::NEG_INFINITY)),
             }
@@ -264,19 +261,10 @@ pub(super) fn tension_slp(
         for i in 0..m {
             let d = scale * (lp.last[i] - s.signed[i]);
             last_step = last_step.max(d.abs());
-            let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
-            let (length_rate, force_rate) = s.step[i];
-            let predicted = (
-                EndForces {
-                    horizontal: f.horizontal + force_rate.x * d,
-                    vertical_a: f.vertical_a + force_rate.y * d,
-                },
-                l0 + d * length_rate,
-            );
             let Some(on) = onto_tension(
                 &cables[i],
                 &s.geometry[i],
-                predicted,
+                tangent(s, i, d),
                 s.signed[i] + d,
                 opts.length_tolerance,
             ) else {
@@ -290,20 +278,20 @@ pub(super) fn tension_slp(
 
 /// A cable's state on its curve and the rates along it there.
 #[derive(Debug, Clone, Copy)]
-struct OnCurve {
-    forces: EndForces,
-    length: f64,
+pub(super) struct OnCurve {
+    pub(super) forces: EndForces,
+    pub(super) length: f64,
     /// The lowest and highest tension (N).
-    low: f64,
-    high: f64,
+    pub(super) low: f64,
+    pub(super) high: f64,
     /// dF/dtheta (N/N) and dl0/dtheta (m/N) along the curve.
-    force_rate: Vector2<f64>,
-    length_rate: f64,
+    pub(super) force_rate: Vector2<f64>,
+    pub(super) length_rate: f64,
     /// d highest / d theta (positive where both fall as the cable
     /// lengthens; a slack cable's highest tension can rise instead).
-    rise: f64,
+    pub(super) rise: f64,
     /// The free length and its derivatives in (H, V_A, l0).
-    free: (f64, [f64; 3]),
+    pub(super) free: (f64, [f64; 3]),
 }
 
 /// The catenary through cable `spec`'s end points `g` whose lowest tension
@@ -315,7 +303,7 @@ struct OnCurve {
 /// chord (or rounding): the rates are the last evaluation's, moved by that
 /// step to first order. `None` where that takes more than 30 steps, or the
 /// lowest tension does not fall as the cable lengthens.
-fn onto_tension(
+pub(super) fn onto_tension(
     spec: &CableSpec,
     g: &crate::geometry::CableGeometry,
     start: (EndForces, f64),
@@ -376,6 +364,17 @@ fn onto_tension(
     None
 }
 
+/// Cable i's state `d` (N) of lowest tension along its curve's tangent.
+pub(super) fn tangent(s: &crate::data::IkScratch, i: usize, d: f64) -> (EndForces, f64) {
+    let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
+    let (length_rate, force_rate) = s.step[i];
+    let forces = EndForces {
+        horizontal: f.horizontal + force_rate.x * d,
+        vertical_a: f.vertical_a + force_rate.y * d,
+    };
+    (forces, l0 + d * length_rate)
+}
+
 /// Keeps cable i's state and rates on its curve for the next linearisation.
 fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::data::LpData) {
     (s.state.forces[i], s.state.lengths[i]) = (on.forces, on.length);
@@ -384,192 +383,6 @@ fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::
     s.step[i] = (on.length_rate, on.force_rate);
     lp.rise[i] = on.rise;
     lp.high[i] = on.high;
-}
-
-/// Each working-set cable's step as `beta + gamma s'` (s' the new margin):
-/// on its lower limit or on its upper; `None` for a free cable.
-fn on_limit(place: Place, i: usize, theta: f64, lp: &crate::data::LpData) -> Option<(f64, f64)> {
-    match place {
-        Place::Lower => Some((lp.lower[i] - theta, lp.lower_slope[i])),
-        Place::Upper => Some((lp.upper[i] - theta, -lp.upper_slope[i])),
-        Place::Basic => None,
-    }
-}
-
-/// The face's Newton step: the new lowest tensions (m,) of the equality QP
-/// `max s' - 1/2 sum h_i d_i^2` on the linearised equilibrium and the
-/// working set `places`, h_i = -lambda . W_i F_i'' with `lambda` the last
-/// multipliers, which it updates; `residual` the equilibrium's, r. On the
-/// set d_j = beta_j + gamma_j s'; the KKT conditions are then, in the free
-/// cables' steps d_F, lambda and s',
-///
-/// ```text
-/// -h_i d_i + lambda . c_i = 0                                  (i free)
-/// sum_free c_i d_i + (sum_set gamma c) s' = r - sum_set beta c
-/// (sum_set gamma c) . lambda - (sum_set h gamma^2) s' = -1 + sum_set h gamma beta
-/// ```
-///
-/// solved as they stand (a free cable's curvature can be far below its
-/// column's scale, so it is not divided by). `None` for a singular system,
-/// or a QP that is not concave on the face (its KKT point a saddle).
-fn face_step(
-    cables: &[CableSpec],
-    s: &crate::data::IkScratch,
-    lp: &crate::data::LpData,
-    residual: &Vector6<f64>,
-    places: &[Place],
-    lambda: &mut Vector6<f64>,
-    length_tolerance: f64,
-) -> Option<Vec<f64>> {
-    let m = cables.len();
-    let free: Vec<usize> = (0..m).filter(|&i| places[i] == Place::Basic).collect();
-    let n = free.len() + 7;
-    let (el, sr) = (free.len(), free.len() + 6);
-    let mut a = DMatrix::<f64>::zeros(n, n);
-    let mut b = DVector::<f64>::zeros(n);
-    for k in 0..6 {
-        b[el + k] = residual[k];
-    }
-    b[sr] = -1.0;
-    let mut f = 0;
-    for i in 0..m {
-        let h = curvature(&cables[i], s, i, lambda, length_tolerance)?;
-        let c = s.columns[i];
-        match on_limit(places[i], i, s.signed[i], lp) {
-            None => {
-                a[(f, f)] = -h;
-                for k in 0..6 {
-                    a[(f, el + k)] = c[k];
-                    a[(el + k, f)] = c[k];
-                }
-                f += 1;
-            }
-            Some((beta, gamma)) => {
-                for k in 0..6 {
-                    a[(el + k, sr)] += gamma * c[k];
-                    a[(sr, el + k)] += gamma * c[k];
-                    b[el + k] -= beta * c[k];
-                }
-                a[(sr, sr)] -= h * gamma * gamma;
-                b[sr] += h * gamma * beta;
-            }
-        }
-    }
-    // The face's QP is concave (its answer a maximum, not a saddle) where
-    // the KKT matrix has one negative eigenvalue per unknown, d_F and s'.
-    let negative = a
-        .clone()
-        .symmetric_eigen()
-        .eigenvalues
-        .iter()
-        .filter(|e| **e < 0.0)
-        .count();
-    if negative != el + 1 {
-        return None;
-    }
-    let x = a.lu().solve(&b)?;
-    *lambda = Vector6::from_iterator((0..6).map(|k| x[el + k]));
-    let margin = x[sr];
-    let mut target = s.signed[..m].to_vec();
-    let mut f = 0;
-    for (i, t) in target.iter_mut().enumerate() {
-        *t += match on_limit(places[i], i, s.signed[i], lp) {
-            None => {
-                f += 1;
-                x[f - 1]
-            }
-            Some((beta, gamma)) => beta + gamma * margin,
-        };
-    }
-    Some(target)
-}
-
-/// The Lagrangian's curvature along cable i's curve, -lambda . W_i F_i''
-/// (F_i'' by a difference over 1e-6 of its lowest tension).
-fn curvature(
-    spec: &CableSpec,
-    s: &crate::data::IkScratch,
-    i: usize,
-    lambda: &Vector6<f64>,
-    length_tolerance: f64,
-) -> Option<f64> {
-    let theta = s.signed[i];
-    let delta = 1e-6 * theta;
-    let (f, l0) = (s.state.forces[i], s.state.lengths[i]);
-    let (length_rate, force_rate) = s.step[i];
-    let start = (
-        EndForces {
-            horizontal: f.horizontal + force_rate.x * delta,
-            vertical_a: f.vertical_a + force_rate.y * delta,
-        },
-        l0 + length_rate * delta,
-    );
-    let ahead = onto_tension(spec, &s.geometry[i], start, theta + delta, length_tolerance)?;
-    let second = (ahead.force_rate - force_rate) / delta;
-    Some(-lambda.dot(&(s.maps[i] * second)))
-}
-
-/// Whether the face's answer stands: every free cable within its limits
-/// at the margin, and every working-set limit's multiplier non-negative;
-/// else the most violated limit joins the set, or the most negative
-/// multiplier's leaves it (false).
-fn face_holds(
-    theta: &[f64],
-    lp: &crate::data::LpData,
-    places: &mut [Place],
-    lambda: &Vector6<f64>,
-    columns: &[Vector6<f64>],
-    tolerance: f64,
-) -> bool {
-    let margin = lp_face_margin(theta, lp, places);
-    let mut worst: Option<(usize, Place, f64)> = None;
-    for (i, place) in places.iter().enumerate() {
-        if *place == Place::Basic {
-            for (side, gap) in [
-                (Place::Lower, theta[i] - lp.lower[i] - lp.lower_slope[i] * margin),
-                (Place::Upper, lp.upper[i] - theta[i] - lp.upper_slope[i] * margin),
-            ] {
-                if gap < -tolerance && worst.is_none_or(|w| gap < w.2) {
-                    worst = Some((i, side, gap));
-                }
-            }
-        }
-    }
-    if let Some((i, side, _)) = worst {
-        places[i] = side;
-        return false;
-    }
-    // nu_j = sigma_j (h_j d_j - lambda . c_j), at the converged point d = 0.
-    let mut most: Option<(usize, f64)> = None;
-    for (i, place) in places.iter().enumerate() {
-        let nu = match place {
-            Place::Lower => -lambda.dot(&columns[i]),
-            Place::Upper => lambda.dot(&columns[i]),
-            Place::Basic => continue,
-        };
-        if nu < -1e-9 && most.is_none_or(|w| nu < w.1) {
-            most = Some((i, nu));
-        }
-    }
-    if let Some((i, _)) = most {
-        places[i] = Place::Basic;
-        return false;
-    }
-    true
-}
-
-/// The margin on the face: that of a working-set cable on its lower limit
-/// (they all share it at convergence).
-fn lp_face_margin(theta: &[f64], lp: &crate::data::LpData, places: &[Place]) -> f64 {
-    places
-        .iter()
-        .enumerate()
-        .find_map(|(i, p)| match p {
-            Place::Lower => Some((theta[i] - lp.lower[i]) / lp.lower_slope[i]),
-            Place::Upper => Some((lp.upper[i] - theta[i]) / lp.upper_slope[i]),
-            Place::Basic => None,
-        })
-        .unwrap_or(f64::NAN)
 }
 
 /// The answer at the converged iterate: the margin of each cable's
