@@ -326,8 +326,9 @@ fn ring(m: usize) -> Manipulator {
 }
 
 /// IK and the margins of the ring family, each per pose over the same 64
-/// poses (x, y within 1 m, z 8-9 m, tilts within 0.03 rad): the margins'
-/// cost against IK's at each number of cables, side by side in one run.
+/// poses (x, y within 1 m, z 8-9 m, tilts within 0.03 rad), each call cold
+/// as a batch's rows are: the margins' cost against IK's at each number of
+/// cables, side by side in one run.
 fn many_cables(c: &mut Criterion) {
     let opts = KinematicsOptions::default();
     let poses: Vec<Pose> = (0..64)
@@ -356,7 +357,11 @@ fn many_cables(c: &mut Criterion) {
                 b.iter(|| {
                     poses
                         .iter()
-                        .filter(|q| ik::ik_into(&robot, kind, black_box(q), &mut data, &opts, &mut out).is_ok())
+                        .filter(|q| {
+                            // Cold, as each row of a batch.
+                            data.reset();
+                            ik::ik_into(&robot, kind, black_box(q), &mut data, &opts, &mut out).is_ok()
+                        })
                         .count()
                 })
             });
