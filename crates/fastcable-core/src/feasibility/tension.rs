@@ -51,7 +51,8 @@ use super::face::{face_holds, face_step};
 use super::{distance, line_margin};
 
 /// The largest share of its lowest tension by which one step may change a
-/// cable's: the whole step is scaled down to keep every cable within it.
+/// cable's: the whole step is scaled down to keep every cable within it (a
+/// tenth of it after each face that is not concave).
 const TRUST: f64 = 0.5;
 
 /// The longest cycle of vertices looked for.
@@ -139,6 +140,7 @@ pub(super) fn tension_slp(
     let mut history: Vec<Vec<Place>> = Vec::with_capacity(CYCLE);
     let mut last_step = f64::INFINITY;
     let mut changes = 0;
+    let mut trust = TRUST;
     for iterations in 0..=opts.max_iterations as usize {
         // The linearisation at the iterate, from each cable's state on its
         // curve and its rates there.
@@ -240,17 +242,25 @@ pub(super) fn tension_slp(
             }
         }
         if let Mode::Face(places, lambda) = &mut mode {
-            let Some(target) = face_step(cables, s, lp, &residual, places, lambda, opts.length_tolerance) else {
-                return Ok(None);
-            };
-            lp.last[..m].copy_from_slice(&target[..m]);
+            match face_step(cables, s, lp, &residual, places, lambda, opts.length_tolerance) {
+                Some(target) => lp.last[..m].copy_from_slice(&target[..m]),
+                None => {
+                    // No concave face: back to the vertices, in shorter steps
+                    // (the cycle may be the linearisation's over long ones).
+                    mode = Mode::Vertex;
+                    history.clear();
+                    trust *= 0.1;
+                    last_step = f64::INFINITY;
+                    continue;
+                }
+            }
         }
         // The whole step scaled to keep every cable within the trust, and
         // above its floor (the face's QP knows no limits off its set).
         let scale = (0..m).fold(1.0, |a: f64, i| {
             let (theta, target) = (s.signed[i], lp.last[i]);
             let d = (target - theta).abs();
-            let a = a.min(TRUST * theta / d.max(f64::MIN_POSITIVE));
+            let a = a.min(trust * theta / d.max(f64::MIN_POSITIVE));
             if target < floor {
                 a.min(0.5 * (theta - floor) / (theta - target))
             } else {
