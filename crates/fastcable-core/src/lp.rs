@@ -87,6 +87,11 @@ impl LpScratch {
     }
 }
 
+/// How far (of a row's scale) [`maximise_free`]'s answer may miss a row
+/// before it is [`LpOutcome::Failed`]: above the rounding of ill-conditioned
+/// programs, far below a wrong vertex.
+const FAILED_BEYOND: f64 = 1e-6;
+
 /// Bound on pivots: far above what Bland's rule needs on these sizes.
 const MAX_PIVOTS: usize = 10_000;
 
@@ -189,7 +194,8 @@ pub(crate) fn maximise(
 /// variables under many inequalities). The optimal x goes into the
 /// scratch's `x` (the dual's multipliers), the constraints' multipliers
 /// into `y`; `warm` as for [`maximise`]. An optimum whose x misses a row
-/// (to 1e-9 of the row's scale) is [`LpOutcome::Failed`].
+/// by more than [`FAILED_BEYOND`] of the row's scale is
+/// [`LpOutcome::Failed`].
 pub(crate) fn maximise_free(
     g: &[f64],
     h: &[f64],
@@ -262,7 +268,7 @@ pub(crate) fn maximise_free(
                 }
                 s.dual_a = a;
             }
-            if feasible(g, h, &s.x, p, n) {
+            if meets_rows(g, h, &s.x, p, n, FAILED_BEYOND) {
                 LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
             } else {
                 LpOutcome::Failed
@@ -324,23 +330,23 @@ fn basis_multipliers(g: &[f64], c: &[f64], n: usize, basis: &[usize], a: &mut Ve
 fn feasible(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
     // The common sizes with n known to the compiler (its loops unrolled).
     match n {
-        2 => meets_rows(g, h, x, p, 2),
-        3 => meets_rows(g, h, x, p, 3),
-        4 => meets_rows(g, h, x, p, 4),
-        _ => meets_rows(g, h, x, p, n),
+        2 => meets_rows(g, h, x, p, 2, 1e-9),
+        3 => meets_rows(g, h, x, p, 3, 1e-9),
+        4 => meets_rows(g, h, x, p, 4, 1e-9),
+        _ => meets_rows(g, h, x, p, n, 1e-9),
     }
 }
 
-/// [`feasible`]'s check.
+/// Whether `x` meets every row of `g x <= h` to `tol` of the row's scale.
 #[inline(always)]
-fn meets_rows(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize) -> bool {
+fn meets_rows(g: &[f64], h: &[f64], x: &[f64], p: usize, n: usize, tol: f64) -> bool {
     (0..p).all(|j| {
         let row = &g[j * n..(j + 1) * n];
         let (v, size) = row
             .iter()
             .zip(x)
             .fold((0.0, h[j].abs()), |(v, size), (a, x)| (v + a * x, size + (a * x).abs()));
-        v <= h[j] + 1e-9 * size
+        v <= h[j] + tol * size
     })
 }
 

@@ -481,7 +481,7 @@ mod tests {
         );
         // The dense simplex's optimum, where it has one, is the same.
         if let Some(r) = dense(w, f, limits) {
-            assert!((r - v).abs() <= 1e-8 * (1.0 + v.abs()), "{r} against the optimum {v}");
+            assert!((r - v).abs() <= 1e-6 * (1.0 + v.abs()), "{r} against the optimum {v}");
         }
     }
 

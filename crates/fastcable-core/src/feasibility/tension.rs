@@ -52,7 +52,7 @@ use super::{distance, line_margin};
 
 /// The largest share of its lowest tension by which one step may change a
 /// cable's: the whole step is scaled down to keep every cable within it (a
-/// tenth of it after each face that is not concave).
+/// tenth of it after a face that is not concave).
 const TRUST: f64 = 0.5;
 
 /// The longest cycle of vertices looked for.
@@ -114,8 +114,7 @@ pub(super) fn tension_slp(
     // at its weight: the steps start anywhere on the curves.
     for i in 0..m {
         let (g, spec) = (&s.geometry[i], &cables[i]);
-        // Closed loosely: the steps close them to the tolerance.
-        let tol = opts.length_tolerance.max(1e-6);
+        let tol = opts.length_tolerance;
         let straight = |t: f64| {
             let f = EndForces {
                 horizontal: t * (g.span / g.chord),
@@ -244,15 +243,17 @@ pub(super) fn tension_slp(
         if let Mode::Face(places, lambda) = &mut mode {
             match face_step(cables, s, lp, &residual, places, lambda, opts.length_tolerance) {
                 Some(target) => lp.last[..m].copy_from_slice(&target[..m]),
-                None => {
-                    // No concave face: back to the vertices, in shorter steps
-                    // (the cycle may be the linearisation's over long ones).
+                // Once, where the face is not concave: back to the
+                // vertices, in shorter steps (the cycle may be the
+                // linearisation's over long ones).
+                None if trust == TRUST => {
                     mode = Mode::Vertex;
                     history.clear();
                     trust *= 0.1;
                     last_step = f64::INFINITY;
                     continue;
                 }
+                None => return Ok(None),
             }
         }
         // The whole step scaled to keep every cable within the trust, and
