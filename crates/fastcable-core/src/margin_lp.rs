@@ -78,8 +78,6 @@ pub(crate) struct MarginScratch {
     basic: Vec<usize>,
     /// The optimal tensions (N) of the last call.
     pub(crate) tensions: Vec<f64>,
-    /// The number of dual simplex steps of the last call.
-    pub(crate) steps: usize,
     /// The equilibrium rows' multipliers at the last optimum, y = B^-T e_s
     /// (ds per unit of each row's right-hand side; zero with s at its cap).
     pub(crate) dual: Vector6<f64>,
@@ -149,7 +147,6 @@ pub(crate) fn max_margin(
     let max_steps = 100 + 20 * m;
     let mut x = Vector6::zeros();
     for step in 0..=max_steps {
-        s.steps = step;
         let bland = step >= DANTZIG_STEPS;
         let sigma_basic = s.basic.len() == 5;
         // The system: the basic cables' columns, then a_s while s is basic.
