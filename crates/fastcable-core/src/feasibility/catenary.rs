@@ -33,19 +33,16 @@
 
 use nalgebra::Vector2;
 
-use crate::catenary::{self, EndForces};
+use crate::catenary::EndForces;
 use crate::data::Data;
 use crate::error::{CableError, Result};
-use crate::force::{catenary_solve, CableModel};
-use crate::ik::{
-    clear_of_ground, compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates,
-    write_solution, IkSolution,
-};
+use crate::force::catenary_solve;
+use crate::ik::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, IkSolution};
 use crate::lp::{maximise_free, LpOutcome};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
-use crate::statics::{required_wrench, wrench_merit, wrench_ok};
+use crate::statics::{required_wrench, wrench_ok};
 
 use super::{affine_unknowns, distance, line_margin};
 
@@ -179,29 +176,7 @@ fn slp(
                 .fold(f64::INFINITY, f64::min)
         });
         if closed && balanced && step_norm <= opts.length_tolerance {
-            let mut margin = f64::INFINITY;
-            for (i, spec) in cables.iter().enumerate() {
-                let (low, high) = catenary::tension_range(s.state.forces[i], s.free[i].0, spec.cable);
-                margin = margin.min(distance(low, high, spec.tension_min, spec.tension_max));
-                s.active[i] = 0;
-            }
-            write_solution(
-                model,
-                CableModel::Catenary,
-                &s.geometry,
-                &s.active,
-                &s.state.lengths,
-                &s.state.forces,
-                Some(&s.free),
-                iterations,
-                wrench_merit(model, &residual).sqrt(),
-                out,
-            )?;
-            return match clear_of_ground(model, &s.geometry, out) {
-                Ok(()) => Ok(margin),
-                Err(CableError::SlackCable { .. }) => Ok(f64::NEG_INFINITY),
-                Err(e) => Err(e),
-            };
+            return super::tension::finish(model, s, iterations as usize, &residual, out);
         }
         if iterations >= opts.max_iterations {
             return Err(CableError::NotConverged {

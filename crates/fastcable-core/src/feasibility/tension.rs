@@ -399,7 +399,7 @@ fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::
 /// The answer at the converged iterate: the margin of each cable's
 /// tensions, the distribution in `out`; -inf where a cable sags to the
 /// ground.
-fn finish(
+pub(super) fn finish(
     model: &Manipulator,
     s: &mut crate::data::IkScratch,
     iterations: usize,
