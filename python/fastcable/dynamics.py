@@ -432,12 +432,15 @@ def simulate(
 ) -> Simulation:
     """The platform's motion on its cables over the times ``t``, with winches and a wrench.
 
-    The integrator is implicit (Newmark's average acceleration, the
-    trapezoidal rule) with error control: each step's local error is kept
-    below ``atol + rtol |dx|`` on every coordinate (positions in m,
-    rotations times the platform's scale), and the stiff axial waves of the
-    cables bound neither the step nor the energy (it conserves the energy of
-    an undamped system). Axial damping is each cable's ``damping_n_s``.
+    The integrator is implicit and fourth order (a symmetric composition of
+    five trapezoidal steps) with error control: each step's local error is
+    kept below ``atol + rtol |dx|`` on the platform's coordinates (positions
+    in m, rotations times the platform's scale) and on each lumped node's
+    motion across its cable. The stiff axial waves of the cables bound
+    neither the step nor the energy (the energy of an undamped system stays
+    bounded, without drift). The steps need not stop at the times of ``t``:
+    the states there come from a quintic through the ends of their step.
+    Axial damping is each cable's ``damping_n_s``.
 
     Parameters
     ----------

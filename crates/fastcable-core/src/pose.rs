@@ -40,3 +40,28 @@ pub fn euler_angles(r: &Matrix3<f64>) -> [f64; 3] {
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
+
+/// The rotation vector theta of `r` = exp([theta]x), |theta| <= pi, to
+/// rounding at every angle: the angle from atan2 of the skew part's size
+/// and the trace (acos of the trace alone loses half the digits of a
+/// small rotation).
+#[must_use]
+pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
+    let w = 0.5 * Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let sin = w.norm();
+    let cos = 0.5 * (r.trace() - 1.0);
+    let angle = sin.atan2(cos);
+    if angle < 3.0 {
+        return if sin > 0.0 { w * (angle / sin) } else { Vector3::zeros() };
+    }
+    // Near pi the skew part vanishes; the axis a comes from the symmetric
+    // part, (R + R^T) / 2 = cos I + (1 - cos) a a^T, its sign from w.
+    let aat = (0.5 * (r + r.transpose()) - Matrix3::identity() * cos) / (1.0 - cos);
+    let col = (0..3).max_by(|&i, &j| aat[(i, i)].total_cmp(&aat[(j, j)])).unwrap_or(0);
+    let mut axis = aat.column(col).into_owned();
+    axis /= axis.norm();
+    if axis.dot(&w) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
+}

@@ -493,13 +493,7 @@ impl Simulator {
         let m = self.m;
         let inner = &mut self.inner;
         let mut record = SimRecord::with_capacity(t.len(), m);
-        let out = py.detach(|| {
-            for (i, &ti) in t.iter().enumerate() {
-                inner.advance(ti, &l[i * m..(i + 1) * m], &w[i])?;
-                record.push(&inner.sample());
-            }
-            Ok(())
-        });
+        let out = py.detach(|| inner.run(t, l, w, |s| record.push(&s)));
         out.map_err(|e| to_pyerr(py, &e, None))?;
         Ok(record)
     }

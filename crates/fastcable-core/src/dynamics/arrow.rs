@@ -197,6 +197,15 @@ impl Arrow {
     /// # Errors
     /// [`CableError::Singular`] where a pivot block is singular.
     pub(crate) fn factor(&self, sigma: f64, out: &mut Factor) -> Result<()> {
+        self.factor_counting(sigma, true, out)
+    }
+
+    /// [`Arrow::factor`] without the count of negative eigenvalues (left 0).
+    pub(crate) fn factor_only(&self, sigma: f64, out: &mut Factor) -> Result<()> {
+        self.factor_counting(sigma, false, out)
+    }
+
+    fn factor_counting(&self, sigma: f64, count: bool, out: &mut Factor) -> Result<()> {
         out.negatives = 0;
         out.inverses.resize(self.chains.len(), Vec::new());
         out.gains.resize(self.chains.len(), Vec::new());
@@ -221,7 +230,9 @@ impl Arrow {
                     gain[k] = u * inv[k + 1];
                     d = c.diag[k] - Matrix3::identity() * (sigma * c.mass[k]) - gain[k] * u.transpose();
                 }
-                out.negatives += negatives3(&d);
+                if count {
+                    out.negatives += negatives3(&d);
+                }
                 inv[k] = d.try_inverse().ok_or(CableError::Singular {
                     what: "a cable's block of K - sigma M",
                 })?;
@@ -233,7 +244,9 @@ impl Arrow {
         }
         if self.hub.is_some() {
             let sym = (schur + schur.transpose()) * 0.5;
-            out.negatives += sym.symmetric_eigenvalues().iter().filter(|&&v| v < 0.0).count();
+            if count {
+                out.negatives += sym.symmetric_eigenvalues().iter().filter(|&&v| v < 0.0).count();
+            }
             out.schur = sym.try_inverse().ok_or(CableError::Singular {
                 what: "the platform's block of K - sigma M",
             })?;

@@ -109,6 +109,20 @@ fn segment(lower: &Vector3<f64>, upper: &Vector3<f64>, c: &LumpedCable, s: usize
     }
 }
 
+/// A segment's pull alone, its stiffness left out.
+fn pull(lower: &Vector3<f64>, upper: &Vector3<f64>, c: &LumpedCable, s: usize) -> Segment {
+    let d = upper - lower;
+    let l = d.norm();
+    let ls = c.length_of(s);
+    let stretch = l - ls;
+    Segment {
+        unit: if l > 0.0 { d / l } else { Vector3::z() },
+        tension: if stretch > 0.0 { c.ea / ls * stretch } else { 0.0 },
+        stiffness: Matrix3::zeros(),
+        energy: 0.0,
+    }
+}
+
 /// The state's gradient (forces and moments of imbalance) and Hessian.
 #[derive(Debug, Clone)]
 pub(crate) struct Linearised {
@@ -169,6 +183,19 @@ impl Lumped {
     /// Gradient and Hessian of the energy at the current state; `stiffen`
     /// keeps slack segments' axial stiffness (Newton's iterates).
     pub(crate) fn linearise(&self, stiffen: bool, out: &mut Linearised) {
+        self.assemble(stiffen, true, out);
+    }
+
+    /// The gradient and the mass at the current state, the stiffness left
+    /// as it is in `out` (a simplified Newton's fixed tangent).
+    pub(crate) fn forces(&self, out: &mut Linearised) {
+        let tangent =
+            out.arrow.chains.len() != self.cables.len() || (self.platform.is_some() && out.arrow.hub.is_none());
+        self.assemble(false, tangent, out);
+    }
+
+    /// The gradient, the mass and, with `tangent`, the stiffness.
+    fn assemble(&self, stiffen: bool, tangent: bool, out: &mut Linearised) {
         let g = self.gravity;
         let hub = self.platform.is_some();
         let h0 = if hub { 6 } else { 0 };
@@ -176,7 +203,10 @@ impl Lumped {
         out.gradient.clear();
         out.gradient.resize(dim, 0.0);
         out.least = (f64::INFINITY, 0);
-        let mut k_hub = Matrix6::zeros();
+        let mut k_hub = match (&out.arrow.hub, tangent) {
+            (Some((k, _)), false) => *k,
+            _ => Matrix6::zeros(),
+        };
         let mut m_hub = Matrix6::zeros();
         if let Some(p) = &self.platform {
             out.gradient[2] = p.mass * g;
@@ -189,15 +219,21 @@ impl Lumped {
         let mut at = h0;
         for (i, (c, chain)) in self.cables.iter().zip(out.arrow.chains.iter_mut()).enumerate() {
             let n = c.nodes.len();
-            chain.diag.clear();
-            chain.upper.clear();
+            if tangent {
+                chain.diag.clear();
+                chain.upper.clear();
+            }
             chain.mass.clear();
             chain.mass.resize(n, c.node_mass);
             let (a, r) = self.end(i);
             let mut lower = a;
             let mut first = None;
             for (s, p) in c.nodes.iter().chain(std::iter::once(&c.fixed)).enumerate() {
-                let seg = segment(&lower, p, c, s, stiffen);
+                let seg = if tangent {
+                    segment(&lower, p, c, s, stiffen)
+                } else {
+                    pull(&lower, p, c, s)
+                };
                 if seg.tension < out.least.0 {
                     out.least = (seg.tension, i);
                 }
@@ -209,16 +245,20 @@ impl Lumped {
                         out.gradient[k + d] += pull[d];
                     }
                     out.gradient[k + 2] += c.node_mass * g;
-                    chain.diag.push(seg.stiffness);
+                    if tangent {
+                        chain.diag.push(seg.stiffness);
+                    }
                 }
                 if s > 0 {
                     let k = at + 3 * (s - 1);
                     for d in 0..3 {
                         out.gradient[k + d] -= pull[d];
                     }
-                    chain.diag[s - 1] += seg.stiffness;
-                    if s < n {
-                        chain.upper.push(-seg.stiffness);
+                    if tangent {
+                        chain.diag[s - 1] += seg.stiffness;
+                        if s < n {
+                            chain.upper.push(-seg.stiffness);
+                        }
                     }
                 }
                 if s == 0 {
@@ -235,15 +275,17 @@ impl Lumped {
                     out.gradient[d] += grad_a[d];
                     out.gradient[3 + d] += moment[d];
                 }
-                let mut gmap = Matrix3x6::zeros();
-                gmap.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(1.0);
-                gmap.fixed_view_mut::<3, 3>(0, 3).copy_from(&-skew(&r));
-                k_hub += gmap.transpose() * seg.stiffness * gmap;
-                let geo =
-                    (grad_a * r.transpose() + r * grad_a.transpose()) * 0.5 - Matrix3::identity() * grad_a.dot(&r);
-                let mut kt = k_hub.fixed_view_mut::<3, 3>(3, 3);
-                kt += geo;
-                chain.hub = -seg.stiffness * gmap;
+                if tangent {
+                    let mut gmap = Matrix3x6::zeros();
+                    gmap.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(1.0);
+                    gmap.fixed_view_mut::<3, 3>(0, 3).copy_from(&-skew(&r));
+                    k_hub += gmap.transpose() * seg.stiffness * gmap;
+                    let geo =
+                        (grad_a * r.transpose() + r * grad_a.transpose()) * 0.5 - Matrix3::identity() * grad_a.dot(&r);
+                    let mut kt = k_hub.fixed_view_mut::<3, 3>(3, 3);
+                    kt += geo;
+                    chain.hub = -seg.stiffness * gmap;
+                }
                 let rx = skew(&r);
                 let mut mm = m_hub.fixed_view_mut::<3, 3>(0, 0);
                 mm += Matrix3::identity() * ma;

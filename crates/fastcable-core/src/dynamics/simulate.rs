@@ -1,16 +1,27 @@
 //! The robot in time: the platform's rigid-body motion on lumped or
 //! quasi-static cables, with winches paying out and an external wrench.
 //!
-//! The integrator is Newmark's average-acceleration rule (the trapezoidal
-//! rule on positions and velocities), implicit: each step solves the
-//! equations of motion at its end by Newton's method with the tangent
-//! K + (4 / h^2) M, the same arrowhead the modes factor, in O(m N). It is
+//! The integrator is implicit and fourth order: each step of h is
+//! Suzuki's symmetric composition of five steps of the trapezoidal rule
+//! (Newmark's average acceleration), of g h, g h, (1 - 4 g) h, g h, g h
+//! with g = 1 / (4 - 4^(1/3)). Each substep solves the equations of motion
+//! at its end by a simplified Newton's method on the tangent K + (4 / h^2) M
+//! at the step's start (the arrowhead the modes factor, in O(m N); the two
+//! substep sizes, two factors a step). The trapezoidal rule is
 //! unconditionally stable and conserves the energy of a linear undamped
-//! system, so the cables' stiff axial waves bound neither the step nor the
-//! energy: the step follows the error of the motion alone, estimated per
-//! step as h^2 / 12 |a_{n+1} - a_n| (Newmark's local error for beta = 1/4)
-//! and kept below `atol + rtol |dx|` on every coordinate. Rotations advance
-//! on the group, R_{n+1} = exp([dtheta]x) R_n.
+//! system, and so does a composition of it; being symmetric, the
+//! composition keeps the energy of a nonlinear one bounded, without drift.
+//! So the cables' stiff axial waves bound neither the step nor the energy.
+//!
+//! The step follows the error of the motion: the local error's leading term
+//! C h^5 x^(5) (C = |sum g_k^5| / 80, from the trapezoidal rule's flow
+//! exp(z + z^3 / 12 + z^5 / 80 + ...)), with x^(5) from the quintic through
+//! both ends' positions, velocities and accelerations, kept below
+//! `atol + rtol |dx|` on the platform's coordinates and on each node's
+//! motion across its cable (its motion along it, the axial waves, carried
+//! stably but not resolved, is left out). Rotations advance on the group,
+//! R_{n+1} = exp([dtheta]x) R_n. The steps stop only where the command
+//! bends or jumps; the states between come from the same quintic.
 //!
 //! Winches: a cable's unstrained free length follows its commanded length
 //! (linear over each interval), shared equally by its segments, so a smooth
@@ -32,7 +43,7 @@ use crate::force::CableModel;
 use crate::ik::validate_pose;
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
-use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, Pose};
+use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, rotation_vector, Pose};
 use crate::pulley;
 
 /// Options of [`Simulation`].
@@ -132,7 +143,14 @@ pub struct Simulation {
     violation: Option<(f64, usize, f64)>,
     data: Data,
     lin: Linearised,
-    factor: Factor,
+    /// The step size the tangent's factors are for.
+    factored: Option<f64>,
+    /// Newton iterations so far.
+    iterations: u64,
+    /// The last substep's rate of change of the acceleration.
+    jerk: Vec<f64>,
+    /// The factors of the two substep sizes' tangents.
+    factors: [Factor; 2],
     energy: f64,
 }
 
@@ -217,14 +235,17 @@ impl Simulation {
             violation: None,
             data,
             lin: Linearised::default(),
-            factor: Factor::default(),
+            factors: [Factor::default(), Factor::default()],
+            jerk: Vec::new(),
+            factored: None,
+            iterations: 0,
             energy: 0.0,
         };
         let lengths = sim.lengths.clone();
         let wrench = sim.wrench;
         let mut body = sim.body.clone();
         let vel = sim.vel.clone();
-        let residual = sim.residual(&mut body, &lengths, &wrench, &vec![0.0; dim], &vel)?;
+        let residual = sim.residual(&mut body, &lengths, &wrench, &vec![0.0; dim], &vel, true)?;
         // a_0 = M^-1 (f - g - gyro) at rest: the residual with no acceleration.
         let mut a0: Vec<f64> = residual.iter().map(|r| -r).collect();
         mass_solve(&sim.lin.arrow, &mut a0)?;
@@ -255,6 +276,12 @@ impl Simulation {
         (self.steps, self.rejected)
     }
 
+    /// Newton iterations so far, over every substep of every step.
+    #[must_use]
+    pub fn iterations(&self) -> u64 {
+        self.iterations
+    }
+
     /// The first tension outside its cable's limits: (time, cable, tension).
     #[must_use]
     pub fn violation(&self) -> Option<(f64, usize, f64)> {
@@ -270,24 +297,82 @@ impl Simulation {
     /// Input validation; [`CableError::NotConverged`] where a step cannot
     /// be made to converge or `max_steps` is reached.
     pub fn advance(&mut self, t1: f64, lengths: &[f64], wrench: &[f64; 6]) -> Result<()> {
-        validate_lengths(&self.model, lengths)?;
-        for &v in wrench {
-            crate::error::finite("wrench", v)?;
-        }
-        if !(t1.is_finite() && t1 >= self.t) {
+        self.run(&[t1], lengths, &[*wrench], |_| {})
+    }
+
+    /// Moves the state through `times`, the commanded lengths reaching row
+    /// i of `lengths` (flat, m per row) and the wrench row i of `wrench`
+    /// at `times[i]`, linear in between, and hands `record` the state at
+    /// each time.
+    ///
+    /// The steps stop only where the command bends (its rate changes) or
+    /// jumps (two rows at one time); the states at the other times are the
+    /// quintic through the x, v and a at both ends of their step, which
+    /// agrees with the steps' own fourth-order accuracy.
+    ///
+    /// # Errors
+    /// Input validation; [`CableError::NotConverged`] where a step cannot
+    /// be made to converge or `max_steps` is reached.
+    pub fn run(
+        &mut self,
+        times: &[f64],
+        lengths: &[f64],
+        wrench: &[[f64; 6]],
+        mut record: impl FnMut(Sample),
+    ) -> Result<()> {
+        let m = self.model.n_cables();
+        if lengths.len() != times.len() * m || wrench.len() != times.len() {
             return Err(CableError::InvalidInput {
-                name: "t",
-                value: t1,
-                reason: "times must be finite and non-decreasing",
+                name: "lengths",
+                value: lengths.len() as f64,
+                reason: "need one row of lengths and one wrench per time",
             });
         }
-        let (t0, l0, w0) = (self.t, self.lengths.clone(), self.wrench);
-        let w1 = Vector6::from_column_slice(wrench);
-        let at = |t: f64| {
-            let s = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
-            let l: Vec<f64> = l0.iter().zip(lengths).map(|(a, b)| a + (b - a) * s).collect();
-            (l, w0 + (w1 - w0) * s)
-        };
+        let mut prev = self.t;
+        for (i, &t) in times.iter().enumerate() {
+            validate_lengths(&self.model, &lengths[i * m..(i + 1) * m])?;
+            for &v in &wrench[i] {
+                crate::error::finite("wrench", v)?;
+            }
+            if !(t.is_finite() && t >= prev) {
+                return Err(CableError::InvalidInput {
+                    name: "t",
+                    value: t,
+                    reason: "times must be finite and non-decreasing",
+                });
+            }
+            prev = t;
+        }
+        let mut k = 0;
+        while k < times.len() {
+            // The knots of one straight stretch of the command: now, then
+            // rows k..=j.
+            let mut knots = Command {
+                t: vec![self.t],
+                lengths: self.lengths.clone(),
+                wrench: vec![self.wrench],
+                m,
+            };
+            let mut j = k;
+            knots.push(times[k], &lengths[k * m..(k + 1) * m], &wrench[k]);
+            while j + 1 < times.len()
+                && knots.straight_to(times[j + 1], &lengths[(j + 1) * m..(j + 2) * m], &wrench[j + 1])
+            {
+                j += 1;
+                knots.push(times[j], &lengths[j * m..(j + 1) * m], &wrench[j]);
+            }
+            self.stretch(&knots, &times[k..=j], &mut record)?;
+            k = j + 1;
+        }
+        Ok(())
+    }
+
+    /// Integrates along one straight stretch of the command to its last
+    /// knot, recording the state at each of `times`.
+    fn stretch(&mut self, command: &Command, times: &[f64], record: &mut impl FnMut(Sample)) -> Result<()> {
+        let t1 = *command.t.last().unwrap_or(&self.t);
+        let at = |t: f64| command.at(t);
+        let mut next = 0;
         let mut taken = 0;
         while self.t < t1 {
             if taken >= self.opts.max_steps {
@@ -299,23 +384,39 @@ impl Simulation {
             let h = self.h.min(self.opts.max_step).min(t1 - self.t);
             let last = h >= t1 - self.t;
             let t_next = if last { t1 } else { self.t + h };
-            let (l, w) = at(t_next);
-            match self.step(h, &l, &w) {
-                Ok((body, vel, acc, err)) if err <= 1.0 => {
-                    self.body = body;
-                    self.vel = vel;
-                    self.acc = acc;
+            let tried = self.composite(self.t, h, &at);
+            match tried {
+                Ok((state, moved, err)) if err <= 1.0 => {
+                    let start = State {
+                        body: std::mem::replace(&mut self.body, state.body.clone()),
+                        vel: std::mem::replace(&mut self.vel, state.vel.clone()),
+                        acc: std::mem::replace(&mut self.acc, state.acc.clone()),
+                    };
+                    let t0 = self.t;
+                    while next < times.len() && times[next] < t_next {
+                        let s = self.between(t0, h, &start, &state, &moved, times[next], &at)?;
+                        record(s);
+                        next += 1;
+                    }
                     self.t = t_next;
+                    (self.lengths, self.wrench) = at(t_next);
                     self.steps += 1;
                     taken += 1;
-                    let grow = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 2.0 };
-                    self.h = h * grow.clamp(0.2, 2.0);
+                    let grow = if err > 0.0 { 0.9 * err.powf(-0.2) } else { 2.0 };
+                    // A step that would grow by less than a fifth keeps its
+                    // size, and its factors.
+                    self.h = if (1.0..1.2).contains(&grow) && self.factored == Some(h) {
+                        h
+                    } else {
+                        h * grow.clamp(0.2, 2.0)
+                    };
+                    self.refresh()?;
                     let body = self.body.clone();
                     self.check_limits(&body);
                 }
                 Ok((.., err)) => {
                     self.rejected += 1;
-                    self.h = h * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.5);
+                    self.h = h * (0.9 * err.powf(-0.2)).clamp(0.1, 0.5);
                 }
                 Err(CableError::NotConverged { .. } | CableError::Singular { .. }) => {
                     self.rejected += 1;
@@ -330,61 +431,254 @@ impl Simulation {
                 Err(e) => return Err(e),
             }
         }
-        self.lengths = lengths.to_vec();
-        self.wrench = w1;
-        let body = self.body.clone();
-        let vel = self.vel.clone();
-        self.energy = self.total_energy(&body, &vel);
+        // The command at the stretch's end holds now (it jumps there when
+        // no time passes).
+        (self.lengths, self.wrench) = at(t1);
+        self.refresh()?;
+        for _ in next..times.len() {
+            record(self.sample());
+        }
         Ok(())
     }
 
-    /// One Newmark step of `h` to the lengths and wrench at its end: the new
-    /// body, velocity, acceleration and the local error over its tolerance.
-    #[allow(clippy::type_complexity)]
-    fn step(&mut self, h: f64, lengths: &[f64], wrench: &Vector6<f64>) -> Result<(Body, Vec<f64>, Vec<f64>, f64)> {
-        let dim = self.vel.len();
+    /// Brings the energy, and the static cables' forces, of the current
+    /// state up to date with the current command (a lumped state's step
+    /// left its segments at that command).
+    fn refresh(&mut self) -> Result<()> {
+        let mut body = self.body.clone();
+        let (lengths, wrench, vel) = (self.lengths.clone(), self.wrench, self.vel.clone());
+        self.forces_at(&mut body, &lengths, &wrench, &vel)?;
+        self.energy = self.total_energy(&body, &vel);
+        self.body = body;
+        Ok(())
+    }
+
+    /// Sets `body`'s cables to the commanded `lengths`; the static cables'
+    /// forces evaluated there.
+    fn forces_at(&mut self, body: &mut Body, lengths: &[f64], wrench: &Vector6<f64>, vel: &[f64]) -> Result<()> {
+        match body {
+            Body::Lumped(system) => system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only()),
+            Body::QuasiStatic { .. } => self
+                .residual(body, lengths, wrench, &vec![0.0; vel.len()], vel, false)
+                .map(|_| ()),
+        }
+    }
+
+    /// The state at `tau` inside the step of `h` from `t0` that went from
+    /// `start` to `end`, moving the coordinates by `moved`: the quintic
+    /// Hermite interpolant of each coordinate.
+    #[allow(clippy::too_many_arguments)]
+    fn between(
+        &mut self,
+        t0: f64,
+        h: f64,
+        start: &State,
+        end: &State,
+        moved: &[f64],
+        tau: f64,
+        at: &dyn Fn(f64) -> (Vec<f64>, Vector6<f64>),
+    ) -> Result<Sample> {
+        let s = ((tau - t0) / h).clamp(0.0, 1.0);
+        let (s2, s3) = (s * s, s * s * s);
+        let (s4, s5) = (s3 * s, s3 * s2);
+        let p = [
+            s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5,
+            0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5,
+            0.5 * s3 - s4 + 0.5 * s5,
+            -4.0 * s3 + 7.0 * s4 - 3.0 * s5,
+            10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+        ];
+        let d = [
+            1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+            s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4,
+            1.5 * s2 - 4.0 * s3 + 2.5 * s4,
+            -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+            30.0 * s2 - 60.0 * s3 + 30.0 * s4,
+        ];
+        let dim = moved.len();
+        let mut x = vec![0.0; dim];
+        let mut v = vec![0.0; dim];
+        for i in 0..dim {
+            let (v0, v1, a0, a1) = (start.vel[i], end.vel[i], start.acc[i], end.acc[i]);
+            let q = [h * v0, h * h * a0, h * h * a1, h * v1, moved[i]];
+            x[i] = (0..5).map(|k| p[k] * q[k]).sum();
+            v[i] = (0..5).map(|k| d[k] * q[k]).sum::<f64>() / h;
+        }
+        let mut body = start.body.clone();
+        displace(&mut body, &x);
+        let (lengths, wrench) = at(tau);
+        self.forces_at(&mut body, &lengths, &wrench, &v)?;
+        let energy = self.total_energy(&body, &v);
+        Ok(self.sample_of(tau, &body, &v, &lengths, energy))
+    }
+
+    /// One step of `h` from `t0`, from the current state: Suzuki's five
+    /// trapezoidal steps, with the commanded lengths and wrench of `at` at
+    /// the end of each. The new state, and the local error over its
+    /// tolerance.
+    fn composite(
+        &mut self,
+        t0: f64,
+        h: f64,
+        at: &dyn Fn(f64) -> (Vec<f64>, Vector6<f64>),
+    ) -> Result<(State, Vec<f64>, f64)> {
+        let start = State {
+            body: self.body.clone(),
+            vel: self.vel.clone(),
+            acc: self.acc.clone(),
+        };
+        let dim = start.vel.len();
+        if matches!(start.body, Body::Lumped(_)) && self.factored != Some(h) {
+            // Simplified Newton: every substep iterates on one tangent,
+            // factored once for each of the two substep sizes, and kept
+            // while the step keeps its size and Newton converges fast.
+            let (l, w) = at(t0);
+            let mut body = start.body.clone();
+            self.residual(&mut body, &l, &w, &start.acc, &start.vel, true)?;
+            self.factored = None;
+            for (f, g) in self.factors.iter_mut().zip([SUZUKI[0], SUZUKI[2]]) {
+                self.lin.arrow.factor_only(-4.0 / (g * h * g * h), f)?;
+            }
+            self.factored = Some(h);
+        }
+        let mut moved = vec![0.0; dim];
+        let mut state = start.clone();
+        let mut tau = 0.0;
+        for (k, &g) in SUZUKI.iter().enumerate() {
+            tau += g;
+            let (l, w) = if k + 1 == SUZUKI.len() {
+                at(t0 + h)
+            } else {
+                at(t0 + tau * h)
+            };
+            let (next, delta) = self.trapezoid(&state, g * h, usize::from(g < 0.0), &l, &w)?;
+            for (m, d) in moved.iter_mut().zip(&delta) {
+                *m += d;
+            }
+            state = next;
+        }
+        // The platform's turn over the whole step, exactly.
+        if let (Some(r0), Some(r1)) = (start.body.rotation(), state.body.rotation()) {
+            let turn = rotation_vector(&(r1 * r0.transpose()));
+            moved[3..6].copy_from_slice(turn.as_slice());
+        }
+        let err = self.local_error(&start, &state, &moved, h);
+        Ok((state, moved, err))
+    }
+
+    /// The local error of a step of `h` from `start` to `end` (which moved
+    /// the coordinates by `moved`) over its tolerance, the largest over the
+    /// platform's coordinates and the nodes' motion across their cable.
+    ///
+    /// The error's leading term is C h^5 x^(5), with h^5 x^(5) = 120 c5 of
+    /// the quintic through both ends' x, v and a. A node's motion along its
+    /// cable (the axial waves, which the implicit rule carries stably
+    /// without resolving them) is left out of the measure.
+    fn local_error(&self, start: &State, end: &State, moved: &[f64], h: f64) -> f64 {
         let scale = self.model.platform_scale();
-        let (v0, a0) = (self.vel.clone(), self.acc.clone());
-        // Predictor: constant acceleration.
-        let mut delta: Vec<f64> = v0.iter().zip(&a0).map(|(v, a)| h * v + 0.5 * h * h * a).collect();
+        let (atol, rtol) = (self.opts.atol, self.opts.rtol);
+        let c5 = |i: usize| {
+            6.0 * moved[i] - 3.0 * h * (start.vel[i] + end.vel[i]) + 0.5 * h * h * (end.acc[i] - start.acc[i])
+        };
+        let k = error_constant() * 120.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..6 {
+            let w = if i >= 3 { scale } else { 1.0 };
+            worst = worst.max(k * c5(i).abs() * w / (atol + rtol * moved[i].abs() * w));
+        }
+        if let Body::Lumped(system) = &end.body {
+            let mut at = 6;
+            for (i, c) in system.cables.iter().enumerate() {
+                let (a, _) = system.end(i);
+                let axis = (c.fixed - a).normalize();
+                for _ in &c.nodes {
+                    let e = Vector3::new(c5(at), c5(at + 1), c5(at + 2));
+                    let d = Vector3::new(moved[at], moved[at + 1], moved[at + 2]);
+                    let across = |v: Vector3<f64>| (v - axis * axis.dot(&v)).norm();
+                    worst = worst.max(k * across(e) / (atol + rtol * across(d)));
+                    at += 3;
+                }
+            }
+        }
+        if worst.is_finite() {
+            worst
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// One trapezoidal (Newmark average-acceleration) step of `h` (of
+    /// either sign) from `from` to the lengths and wrench at its end: the
+    /// new state and its displacement in the modal coordinates.
+    fn trapezoid(
+        &mut self,
+        from: &State,
+        h: f64,
+        which: usize,
+        lengths: &[f64],
+        wrench: &Vector6<f64>,
+    ) -> Result<(State, Vec<f64>)> {
+        let dim = from.vel.len();
+        let scale = self.model.platform_scale();
+        let (v0, a0) = (&from.vel, &from.acc);
+        // Predictor: the acceleration changing at the last step's rate.
+        let jerk = if self.jerk.len() == dim {
+            &self.jerk[..]
+        } else {
+            &[][..]
+        };
+        let mut delta: Vec<f64> = (0..dim)
+            .map(|i| h * v0[i] + 0.5 * h * h * a0[i] + 0.25 * h * h * h * jerk.get(i).copied().unwrap_or(0.0))
+            .collect();
         let mut a1 = vec![0.0; dim];
         let mut v1 = vec![0.0; dim];
+        let mut d = vec![0.0; dim];
         let c = 4.0 / (h * h);
-        for _ in 0..12 {
+        let mut body = from.body.clone();
+        place(&mut body, &from.body, &delta, &delta);
+        let mut last = f64::INFINITY;
+        for iteration in 0..12 {
+            self.iterations += 1;
+            if iteration == 3 {
+                // Slow: the next step takes a fresh tangent.
+                self.factored = None;
+            }
             for i in 0..dim {
                 a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
                 v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
             }
-            let mut body = self.body.clone();
-            displace(&mut body, &delta);
-            let r = self.residual(&mut body, lengths, wrench, &a1, &v1)?;
-            self.lin.arrow.factor(-c, &mut self.factor)?;
-            let mut d: Vec<f64> = r.iter().map(|x| -x).collect();
-            self.lin.arrow.solve(&self.factor, &mut d);
+            let r = self.residual(&mut body, lengths, wrench, &a1, &v1, false)?;
+            for (x, y) in d.iter_mut().zip(&r) {
+                *x = -y;
+            }
+            if let Body::QuasiStatic { .. } = body {
+                // The platform alone: Newton's own tangent, every iteration.
+                self.lin.arrow.factor_only(-c, &mut self.factors[which])?;
+            }
+            self.lin.arrow.solve(&self.factors[which], &mut d);
             let mut worst: f64 = 0.0;
             for i in 0..dim {
                 delta[i] += d[i];
                 let w = if (3..6).contains(&i) { scale } else { 1.0 };
                 worst = worst.max(d[i].abs() * w / (self.opts.atol + self.opts.rtol * delta[i].abs() * w));
             }
-            if worst <= 1e-3 {
+            place(&mut body, &from.body, &delta, &d);
+            // Converged when what is left, estimated from the contraction
+            // of the corrections, is a thousandth of the tolerance.
+            let rate = worst / last;
+            last = worst;
+            if worst <= 1e-3 || (iteration > 0 && rate < 0.5 && rate / (1.0 - rate) * worst <= 1e-3) {
                 for i in 0..dim {
                     a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
                     v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
                 }
-                let mut body = self.body.clone();
-                displace(&mut body, &delta);
                 if let Body::Lumped(system) = &mut body {
                     system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only())?;
                 }
-                let err = (0..dim)
-                    .map(|i| {
-                        let w = if (3..6).contains(&i) { scale } else { 1.0 };
-                        h * h / 12.0 * (a1[i] - a0[i]).abs() * w
-                            / (self.opts.atol + self.opts.rtol * delta[i].abs() * w)
-                    })
-                    .fold(0.0, f64::max);
-                return Ok((body, v1, a1, if err.is_finite() { err } else { f64::INFINITY }));
+                self.jerk.clear();
+                self.jerk.extend(a1.iter().zip(a0).map(|(x, y)| (x - y) / h));
+                let state = State { body, vel: v1, acc: a1 };
+                return Ok((state, delta));
             }
         }
         Err(CableError::NotConverged {
@@ -395,7 +689,8 @@ impl Simulation {
 
     /// The equations of motion's residual M a + gyro + dV/dx + damping -
     /// wrench at `body` with velocity `vel` and acceleration `acc`; leaves
-    /// the tangent stiffness and the mass in `self.lin`.
+    /// the mass, and with `tangent` the tangent stiffness, in `self.lin`
+    /// (the static cables' always).
     fn residual(
         &mut self,
         body: &mut Body,
@@ -403,11 +698,16 @@ impl Simulation {
         wrench: &Vector6<f64>,
         acc: &[f64],
         vel: &[f64],
+        tangent: bool,
     ) -> Result<Vec<f64>> {
         match body {
             Body::Lumped(system) => {
                 system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only())?;
-                system.linearise(true, &mut self.lin);
+                if tangent {
+                    system.linearise(true, &mut self.lin);
+                } else {
+                    system.forces(&mut self.lin);
+                }
                 system.add_damping(vel, &mut self.lin.gradient);
             }
             Body::QuasiStatic {
@@ -514,40 +814,44 @@ impl Simulation {
     /// The state now.
     #[must_use]
     pub fn sample(&self) -> Sample {
+        self.sample_of(self.t, &self.body, &self.vel, &self.lengths, self.energy)
+    }
+
+    /// The state of `body` with `vel` at `t` under the commanded
+    /// `lengths`, its cables' forces evaluated (by [`Self::residual`]).
+    fn sample_of(&self, t: f64, body: &Body, vel: &[f64], lengths: &[f64], energy: f64) -> Sample {
         let m = self.model.n_cables();
         let (mut tp, mut ta) = (vec![0.0; m], vec![0.0; m]);
-        let (position, rotation) = match &self.body {
+        let (position, rotation) = match body {
             Body::Lumped(s) => {
                 s.end_tensions(&mut tp, &mut ta);
-                let p = s
-                    .platform
+                s.platform
                     .as_ref()
-                    .map_or((Vector3::zeros(), Matrix3::identity()), |p| (p.position, p.rotation));
-                p
+                    .map_or((Vector3::zeros(), Matrix3::identity()), |p| (p.position, p.rotation))
             }
             Body::QuasiStatic {
                 kind,
                 position,
                 rotation,
             } => {
-                self.quasi_tensions(*kind, &mut tp, &mut ta);
+                self.quasi_tensions(*kind, lengths, &mut tp, &mut ta);
                 (*position, *rotation)
             }
         };
         let a = euler_angles(&rotation);
         Sample {
-            t: self.t,
+            t,
             pose: [position.x, position.y, position.z, a[0], a[1], a[2]],
-            velocity: std::array::from_fn(|i| self.vel[i]),
+            velocity: std::array::from_fn(|i| vel[i]),
             tension_platform: tp,
             tension_anchor: ta,
-            energy: self.energy,
+            energy,
         }
     }
 
     /// The static cables' tensions at A and at the upper end of their free
     /// span (the pulley passes it on to its entry point unchanged).
-    fn quasi_tensions(&self, kind: CableModel, tp: &mut [f64], ta: &mut [f64]) {
+    fn quasi_tensions(&self, kind: CableModel, lengths: &[f64], tp: &mut [f64], ta: &mut [f64]) {
         for (i, (cf, spec)) in self.data.eval.cables.iter().zip(self.model.cables()).enumerate() {
             if kind == CableModel::Line {
                 tp[i] = cf.tension.max(0.0);
@@ -555,10 +859,9 @@ impl Simulation {
                 continue;
             }
             let free = if spec.pulley_radius > 0.0 {
-                pulley::free_length(cf.ends, self.lengths[i], spec.cable, spec.pulley_radius)
-                    .map_or(self.lengths[i], |(l, _)| l)
+                pulley::free_length(cf.ends, lengths[i], spec.cable, spec.pulley_radius).map_or(lengths[i], |(l, _)| l)
             } else {
-                self.lengths[i]
+                lengths[i]
             };
             let t = end_tensions(cf.ends, free, spec.cable);
             tp[i] = t.tension_a;
@@ -579,6 +882,134 @@ impl Simulation {
                 }
             }
         }
+    }
+}
+
+/// Suzuki's fourth-order composition of a symmetric one-step rule: steps
+/// of g h, g h, (1 - 4 g) h, g h, g h with g = 1 / (4 - 4^(1/3)).
+const SUZUKI: [f64; 5] = {
+    let g = 0.414_490_771_794_375_7;
+    [g, g, 1.0 - 4.0 * g, g, g]
+};
+
+/// The composition's local error on y' = lambda y is C (h lambda)^5 y,
+/// C = sum(g_k^5) / 80: the trapezoidal rule's flow is exp(z + z^3 / 12 +
+/// z^5 / 80 + ...), and the z^3 terms cancel.
+fn error_constant() -> f64 {
+    (SUZUKI.iter().map(|g| g.powi(5)).sum::<f64>() / 80.0).abs()
+}
+
+impl Body {
+    /// The platform's rotation.
+    fn rotation(&self) -> Option<Matrix3<f64>> {
+        match self {
+            Body::Lumped(s) => s.platform.as_ref().map(|p| p.rotation),
+            Body::QuasiStatic { rotation, .. } => Some(*rotation),
+        }
+    }
+}
+
+/// The commanded lengths and wrench along one straight stretch: knots at
+/// times `t`, linear in between.
+#[derive(Debug, Clone)]
+struct Command {
+    t: Vec<f64>,
+    /// m per knot.
+    lengths: Vec<f64>,
+    wrench: Vec<Vector6<f64>>,
+    m: usize,
+}
+
+impl Command {
+    fn push(&mut self, t: f64, lengths: &[f64], wrench: &[f64; 6]) {
+        self.t.push(t);
+        self.lengths.extend_from_slice(lengths);
+        self.wrench.push(Vector6::from_column_slice(wrench));
+    }
+
+    /// Whether the knot (`t`, `lengths`, `wrench`) continues the last
+    /// interval's rate, to rounding: then no step need stop at the last
+    /// knot.
+    fn straight_to(&self, t: f64, lengths: &[f64], wrench: &[f64; 6]) -> bool {
+        let k = self.t.len();
+        if k < 2 {
+            return false;
+        }
+        let (ta, tb) = (self.t[k - 2], self.t[k - 1]);
+        if !(tb > ta && t > tb) {
+            return false;
+        }
+        let s = (t - ta) / (tb - ta);
+        let near = |a: f64, b: f64, x: f64| (a + (b - a) * s - x).abs() <= 1e-12 * (1.0 + x.abs());
+        let m = self.m;
+        let (la, lb) = (
+            &self.lengths[(k - 2) * m..(k - 1) * m],
+            &self.lengths[(k - 1) * m..k * m],
+        );
+        (0..m).all(|i| near(la[i], lb[i], lengths[i]))
+            && (0..6).all(|i| near(self.wrench[k - 2][i], self.wrench[k - 1][i], wrench[i]))
+    }
+
+    /// The command at `t` (the last knot's after it, the first's before).
+    fn at(&self, t: f64) -> (Vec<f64>, Vector6<f64>) {
+        let m = self.m;
+        let k = self.t.len();
+        let i = self.t.partition_point(|&x| x < t).clamp(1, k.max(2) - 1);
+        if k < 2 || t >= self.t[k - 1] {
+            return (self.lengths[(k - 1) * m..].to_vec(), self.wrench[k - 1]);
+        }
+        let (ta, tb) = (self.t[i - 1], self.t[i]);
+        let s = if tb > ta {
+            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let (la, lb) = (&self.lengths[(i - 1) * m..i * m], &self.lengths[i * m..(i + 1) * m]);
+        let l = la.iter().zip(lb).map(|(a, b)| a + (b - a) * s).collect();
+        (l, self.wrench[i - 1] + (self.wrench[i] - self.wrench[i - 1]) * s)
+    }
+}
+
+/// A state of the integration: the body and its velocity and
+/// acceleration in the modal coordinates.
+#[derive(Debug, Clone)]
+struct State {
+    body: Body,
+    vel: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+/// Puts `body` at `from` moved by `delta`: the platform exactly, the
+/// nodes (already at `delta - d`) by the last correction `d`.
+fn place(body: &mut Body, from: &Body, delta: &[f64], d: &[f64]) {
+    let turn = |r: &Matrix3<f64>| Rotation3::new(Vector3::new(delta[3], delta[4], delta[5])).into_inner() * r;
+    match (body, from) {
+        (Body::Lumped(s), Body::Lumped(f)) => {
+            let mut at = 0;
+            if let (Some(p), Some(p0)) = (&mut s.platform, &f.platform) {
+                p.position = p0.position + Vector3::new(delta[0], delta[1], delta[2]);
+                p.rotation = turn(&p0.rotation);
+                at = 6;
+            }
+            for c in &mut s.cables {
+                for p in &mut c.nodes {
+                    *p += Vector3::new(d[at], d[at + 1], d[at + 2]);
+                    at += 3;
+                }
+            }
+        }
+        (
+            Body::QuasiStatic { position, rotation, .. },
+            Body::QuasiStatic {
+                position: p0,
+                rotation: r0,
+                ..
+            },
+        ) => {
+            *position = p0 + Vector3::new(delta[0], delta[1], delta[2]);
+            *rotation = turn(r0);
+        }
+        _ => {}
     }
 }
 
@@ -699,13 +1130,14 @@ pub fn simulate_batch(
             opts,
         )?
         .starting_at(t[0])?;
-        let zero = [0.0; 6];
+        let wrench = if run.wrench.is_empty() {
+            vec![[0.0; 6]; t.len()]
+        } else {
+            run.wrench.to_vec()
+        };
         let mut out = Vec::with_capacity(t.len());
-        for (i, &ti) in t.iter().enumerate() {
-            // The first call only sets the wrench of the start (no time passes).
-            sim.advance(ti, &lengths[i * m..(i + 1) * m], run.wrench.get(i).unwrap_or(&zero))?;
-            out.push(sim.sample());
-        }
+        // The first row only sets the wrench of the start (no time passes).
+        sim.run(t, lengths, &wrench, |s| out.push(s))?;
         Ok(RunRecord {
             samples: out,
             steps: sim.steps(),
