@@ -12,7 +12,8 @@ integrator at its default tolerances.
 Prints, per N, the median wall time of each over ``--repeats`` runs, their
 ratio, each one's speed against real time, and how far apart the two
 platform paths end up (the largest difference over the run relative to the
-motion). Also the modes at 40 segments (12 of them) of one pose and of 10^4
+motion); then the same ring-down on quasi-static catenary cables, against
+a run of its own at rtol 1e-10. Also the modes at 40 segments (12 of them) of one pose and of 10^4
 poses, and the quasi-static modes of those poses.
 """
 
@@ -88,6 +89,16 @@ def main() -> None:
             f"({args.duration / theirs_s:5.2f}x real time); ratio {theirs_s / ours_s:5.1f}; "
             f"paths apart by {100 * gap[0]:.2f}% (x), {100 * gap[1]:.2f}% (z) of the motion"
         )
+    held = np.tile(lengths, (len(t), 1))
+    quasi_s, quasi = _median(lambda: robot.simulate(t, held, "catenary", initial=pose + kick), args.repeats)
+    exact = robot.simulate(t, held, "catenary", initial=pose + kick, rtol=1e-10, atol=1e-13)
+    motion = np.ptp(exact.poses[:, [0, 2]], axis=0)
+    off = np.max(np.abs(quasi.poses[:, [0, 2]] - exact.poses[:, [0, 2]]), axis=0) / motion
+    print(
+        f"  quasi-static catenary cables: {quasi_s * 1e3:.2f} ms ({args.duration / quasi_s:,.0f}x real time, "
+        f"{quasi.steps} steps); off a run at rtol 1e-10 by {100 * off[0]:.2f}% (x), "
+        f"{100 * off[1]:.2f}% (z) of the motion"
+    )
     one, _ = _median(lambda: robot.modes(pose, segments=40, n=12), 20)
     print(f"modes, 40 segments, 12 modes, one pose: {one * 1e3:.2f} ms")
     rng = np.random.default_rng(0)
