@@ -5,9 +5,10 @@
 //! Suzuki's symmetric composition of five steps of the trapezoidal rule
 //! (Newmark's average acceleration), of g h, g h, (1 - 4 g) h, g h, g h
 //! with g = 1 / (4 - 4^(1/3)). Each substep solves the equations of motion
-//! at its end by a simplified Newton's method on the tangent K + (4 / h^2) M
-//! at the step's start (the arrowhead the modes factor, in O(m N); the two
-//! substep sizes, two factors a step). The trapezoidal rule is
+//! at its end by a simplified Newton's method on a tangent K + (4 / h^2) M
+//! (the arrowhead the modes factor, in O(m N); one factor for each of the
+//! two substep sizes), taken at a step's start and kept while the steps
+//! keep their size and Newton converges fast. The trapezoidal rule is
 //! unconditionally stable and conserves the energy of a linear undamped
 //! system, and so does a composition of it; being symmetric, the
 //! composition keeps the energy of a nonlinear one bounded, without drift.
