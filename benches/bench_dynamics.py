@@ -90,7 +90,9 @@ def main() -> None:
             f"paths apart by {100 * gap[0]:.2f}% (x), {100 * gap[1]:.2f}% (z) of the motion"
         )
     held = np.tile(lengths, (len(t), 1))
-    quasi_s, quasi = _median(lambda: robot.simulate(t, held, "catenary", initial=pose + kick), args.repeats)
+    quasi_s, quasi = _median(
+        lambda: robot.simulate(t, held, "catenary", initial=pose + kick), args.repeats
+    )
     exact = robot.simulate(t, held, "catenary", initial=pose + kick, rtol=1e-10, atol=1e-13)
     motion = np.ptp(exact.poses[:, [0, 2]], axis=0)
     off = np.max(np.abs(quasi.poses[:, [0, 2]] - exact.poses[:, [0, 2]]), axis=0) / motion
