@@ -656,12 +656,14 @@ def moordyn_input(
     z_shift: float = -100.0,
     scheme: str = "RK4",
     diameter: float = 0.008,
+    damping: ArrayLike | None = None,
 ) -> str:
     """The MoorDyn v2 input file of the lumped model in air, the body at ``pose`` at rest.
 
     Everything is shifted by ``z_shift`` below MoorDyn's water surface; the fluid density is
     1e-6 kg/m^3 and every drag and added-mass coefficient 0; the line type has mass
-    ``w / g`` per metre, ``EA`` and no internal damping (one line type per cable); the
+    ``w / g`` per metre, ``EA`` and the internal damping ``BA`` of ``damping`` (one line
+    type per cable); the
     body is ``Free`` with its reference point at the centre of mass, no volume, its
     initial angles in MoorDyn's XYZ convention (degrees); anchors are ``Fixed`` points and
     the attachments ``Body1`` points; line i runs from its body point (MoorDyn's end A) to
@@ -681,6 +683,9 @@ def moordyn_input(
         MoorDyn's ``tScheme``.
     diameter : float
         Line diameter (m): only buoyancy in a 1e-6 kg/m^3 fluid.
+    damping : array_like, shape (m,), optional
+        Each line's internal damping ``BA`` (N s; MoorDyn's line-type column, a
+        segment's damping force ``BA`` times its strain rate). Default 0.
 
     Returns
     -------
@@ -692,6 +697,7 @@ def moordyn_input(
     if inertia_v.shape != (3,):
         raise ValueError(f"inertia_diag must be (3,), got {inertia_v.shape}")
     m = b.shape[0]
+    ba = np.zeros(m) if damping is None else np.broadcast_to(np.asarray(damping, dtype=float), (m,))
     rpy = np.degrees(angles_xyz(rotation_zyx(q[3:])))
     depth = 10.0 * abs(z_shift) + 10.0 * float(np.max(np.abs(b[:, 2])))
     lines = ["--------------------- MoorDyn Input File -------------------------------"]
@@ -702,7 +708,7 @@ def moordyn_input(
     for i in range(m):
         lines.append(
             f"cable{i + 1} {diameter:.6g} {w_v[i] / gravity:.17g} {ea_v[i]:.17g} "
-            "0.0 0.0 0.0 0.0 0.0 0.0"
+            f"{ba[i]:.17g} 0.0 0.0 0.0 0.0 0.0"
         )
     lines.append("---------------------- BODIES -----------------------------------")
     lines.append("ID Attachment X0 Y0 Z0 r0 p0 y0 Mass CG* I* Volume CdA* Ca*")
@@ -757,12 +763,13 @@ def moordyn_ringdown(
     z_shift: float = -100.0,
     scheme: str = "RK4",
     quiet: bool = True,
+    damping: ArrayLike | None = None,
 ) -> RingDown:
     """Free ring-down of the lumped model in MoorDyn from the kicked pose at rest.
 
     The body starts at ``pose + kick`` at rest, each line on its static catenary between
     its end points there (``Init_NoIC``: no static relaxation), and moves freely: MoorDyn
-    oscillates about its own lumped equilibrium, with no damping. See
+    oscillates about its own lumped equilibrium, damped only by ``damping``. See
     :func:`moordyn_input` for the setup. MoorDyn integrates explicitly: ``dt`` must
     resolve the highest axial mode of a segment, about ``2 (N / l0) sqrt(EA g / w)``
     rad/s (with RK4, ``dt`` below about ``2.8`` over it); a step that is too large blows
@@ -792,6 +799,8 @@ def moordyn_ringdown(
     quiet : bool
         Send what MoorDyn prints while it reads the file and starts (to the process's
         standard output and error) to /dev/null.
+    damping : array_like, shape (m,), optional
+        Each line's internal damping ``BA`` (N s), as :func:`moordyn_input`.
 
     Returns
     -------
@@ -815,6 +824,7 @@ def moordyn_ringdown(
         dt=dt,
         z_shift=z_shift,
         scheme=scheme,
+        damping=damping,
     )
     n_out = round(duration / dt_out)
     t: Array = np.arange(n_out + 1, dtype=np.float64) * dt_out

@@ -336,6 +336,67 @@ def test_simulation_follows_a_moordyn_ring_down() -> None:
         assert np.max(np.abs(ours.poses[:, k] - theirs[:, k])) < 0.02 * motion, k
 
 
+def test_damped_simulation_follows_a_damped_moordyn_ring_down() -> None:
+    # The same ring-down with axial damping BA = 1e4 N s on every cable (about
+    # half a percent of critical in the vertical mode), MoorDyn's RK4 at 1e-4 s
+    # (the damping's own explicit limit is near 1.3e-4 s): the paths agree to
+    # 2% of the motion, while the damping moves the vertical path by far more.
+    pytest.importorskip("moordyn")
+    robot = fc.fast_model(damping=1e4)
+    pose = robot.home
+    kick = np.array([1e-3, 0, 1e-3, 0, 0, 0])
+    t = np.arange(0.0, 5.0 + 1e-9, 0.01)
+    held = _held(robot, t, pose)
+    ours = robot.simulate(t, held, initial=pose + kick, segments=10)
+    undamped = fc.fast_model().simulate(t, held, initial=pose + kick, segments=10)
+    assert robot.inertia is not None
+    run = moordyn_ringdown(
+        robot.towers,
+        robot.attachments,
+        held[0],
+        robot.ea,
+        robot.w,
+        robot.mass,
+        np.diag(robot.inertia),
+        robot.gravity,
+        pose,
+        segments=10,
+        duration=5.0,
+        kick=kick,
+        dt=1e-4,
+        damping=robot.damping,
+    )
+    theirs = np.array([np.interp(t, run.t, run.poses[:, k]) for k in range(3)]).T
+    for k in (0, 2):
+        motion = np.ptp(theirs[:, k])
+        assert np.max(np.abs(ours.poses[:, k] - theirs[:, k])) < 0.02 * motion, k
+    assert np.max(np.abs(undamped.poses[:, 2] - theirs[:, 2])) > 0.05 * np.ptp(theirs[:, 2])
+
+
+def test_states_between_steps_agree_with_steps_that_stop_there() -> None:
+    # A table of constant lengths lets the steps run past the sample times
+    # (the states there interpolated); a controller's command, held between
+    # the times, makes every step stop at each. Both are the same motion. (A
+    # lumped cable's tension at its end also carries the axial ringing that
+    # neither run resolves, so only the static cables' tensions are compared.)
+    robot = fc.fast_model()
+    pose = robot.home
+    kick = pose + np.array([1e-3, 0, 1e-3, 0, 2e-4, 0])
+    t = np.arange(0.0, 2.0 + 1e-9, 0.002)
+    held = _held(robot, t, pose)
+    for cable in ("lumped", "catenary"):
+        tol = {"segments": 10, "rtol": 1e-7, "atol": 1e-10}
+        free = robot.simulate(t, held, cable, initial=kick, **tol)
+        stops = robot.simulate(t, lambda ti, q, v: held[0], cable, initial=kick, **tol)
+        assert free.steps < 0.7 * stops.steps, cable
+        motion = np.ptp(stops.poses[:, :3], axis=0).max()
+        assert np.max(np.abs(free.poses - stops.poses)) < 5e-4 * motion, cable
+        np.testing.assert_allclose(free.energy, stops.energy, rtol=1e-10)
+        if cable == "catenary":
+            scale = np.ptp(stops.tension_platform)
+            assert np.max(np.abs(free.tension_platform - stops.tension_platform)) < 1e-3 * scale
+
+
 def test_undamped_simulation_keeps_its_energy_and_rings_at_its_modes() -> None:
     # The energy's error, measured against the motion's own kinetic energy
     # (not the total, which the platform's height dominates), stays bounded:

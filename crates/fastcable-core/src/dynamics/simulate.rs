@@ -252,7 +252,7 @@ impl Simulation {
         mass_solve(&sim.lin.arrow, &mut a0)?;
         sim.acc = a0;
         sim.energy = sim.total_energy(&body, &vel);
-        sim.check_limits(&body);
+        sim.check_limits();
         Ok(sim)
     }
 
@@ -387,18 +387,13 @@ impl Simulation {
             let t_next = if last { t1 } else { self.t + h };
             let tried = self.composite(self.t, h, &at);
             match tried {
-                Ok((state, moved, err)) if err <= 1.0 => {
-                    let start = State {
-                        body: std::mem::replace(&mut self.body, state.body.clone()),
-                        vel: std::mem::replace(&mut self.vel, state.vel.clone()),
-                        acc: std::mem::replace(&mut self.acc, state.acc.clone()),
-                    };
-                    let t0 = self.t;
+                Ok((start, state, moved, err)) if err <= 1.0 => {
                     while next < times.len() && times[next] < t_next {
-                        let s = self.between(t0, h, &start, &state, &moved, times[next], &at)?;
+                        let s = self.between(self.t, h, &start, &state, &moved, times[next], &at)?;
                         record(s);
                         next += 1;
                     }
+                    (self.body, self.vel, self.acc) = (state.body, state.vel, state.acc);
                     self.t = t_next;
                     (self.lengths, self.wrench) = at(t_next);
                     self.steps += 1;
@@ -412,8 +407,7 @@ impl Simulation {
                         h * grow.clamp(0.2, 2.0)
                     };
                     self.refresh()?;
-                    let body = self.body.clone();
-                    self.check_limits(&body);
+                    self.check_limits();
                 }
                 Ok((.., err)) => {
                     self.rejected += 1;
@@ -506,7 +500,7 @@ impl Simulation {
             v[i] = (0..5).map(|k| d[k] * q[k]).sum::<f64>() / h;
         }
         let mut body = start.body.clone();
-        displace(&mut body, &x);
+        place(&mut body, &start.body, &x, &x);
         let (lengths, wrench) = at(tau);
         self.forces_at(&mut body, &lengths, &wrench, &v)?;
         let energy = self.total_energy(&body, &v);
@@ -522,7 +516,7 @@ impl Simulation {
         t0: f64,
         h: f64,
         at: &dyn Fn(f64) -> (Vec<f64>, Vector6<f64>),
-    ) -> Result<(State, Vec<f64>, f64)> {
+    ) -> Result<(State, State, Vec<f64>, f64)> {
         let start = State {
             body: self.body.clone(),
             vel: self.vel.clone(),
@@ -543,7 +537,7 @@ impl Simulation {
             self.factored = Some(h);
         }
         let mut moved = vec![0.0; dim];
-        let mut state = start.clone();
+        let mut state: Option<State> = None;
         let mut tau = 0.0;
         for (k, &g) in SUZUKI.iter().enumerate() {
             tau += g;
@@ -552,19 +546,21 @@ impl Simulation {
             } else {
                 at(t0 + tau * h)
             };
-            let (next, delta) = self.trapezoid(&state, g * h, usize::from(g < 0.0), &l, &w)?;
+            let from = state.as_ref().unwrap_or(&start);
+            let (next, delta) = self.trapezoid(from, g * h, usize::from(g < 0.0), &l, &w)?;
             for (m, d) in moved.iter_mut().zip(&delta) {
                 *m += d;
             }
-            state = next;
+            state = Some(next);
         }
+        let state = state.unwrap_or_else(|| start.clone());
         // The platform's turn over the whole step, exactly.
         if let (Some(r0), Some(r1)) = (start.body.rotation(), state.body.rotation()) {
             let turn = rotation_vector(&(r1 * r0.transpose()));
             moved[3..6].copy_from_slice(turn.as_slice());
         }
         let err = self.local_error(&start, &state, &moved, h);
-        Ok((state, moved, err))
+        Ok((start, state, moved, err))
     }
 
     /// The local error of a step of `h` from `start` to `end` (which moved
@@ -870,7 +866,7 @@ impl Simulation {
         }
     }
 
-    fn check_limits(&mut self, _body: &Body) {
+    fn check_limits(&mut self) {
         if self.violation.is_some() {
             return;
         }
@@ -1011,17 +1007,6 @@ fn place(body: &mut Body, from: &Body, delta: &[f64], d: &[f64]) {
             *rotation = turn(r0);
         }
         _ => {}
-    }
-}
-
-/// Moves `body` by the modal increment `delta`.
-fn displace(body: &mut Body, delta: &[f64]) {
-    match body {
-        Body::Lumped(s) => s.advance(delta, 1.0),
-        Body::QuasiStatic { position, rotation, .. } => {
-            *position += Vector3::new(delta[0], delta[1], delta[2]);
-            *rotation = Rotation3::new(Vector3::new(delta[3], delta[4], delta[5])).into_inner() * *rotation;
-        }
     }
 }
 
