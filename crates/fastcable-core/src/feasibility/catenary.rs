@@ -69,8 +69,14 @@ pub(super) fn catenary_margin_redundant(
     if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
         return Ok(margin);
     }
-    match slp(model, q, data, opts, false, out) {
+    let not_converged = match slp(model, q, data, opts, false, out) {
         Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),
+        other => other,
+    };
+    match not_converged {
+        Err(e @ CableError::NotConverged { .. }) => {
+            super::tension::tension_slp_boxed(model, q, data, opts, out)?.ok_or(e)
+        }
         other => other,
     }
 }

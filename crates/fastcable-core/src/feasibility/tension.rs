@@ -55,6 +55,14 @@ use super::{distance, line_margin};
 /// tenth of it after a face that is not concave).
 const TRUST: f64 = 0.5;
 
+/// The steps of the dense program taken freely before its box closes in.
+const DENSE_FREE: usize = 8;
+
+/// The box's first half-width, as a share of each cable's tension, and
+/// its shrinking at each boxed step that promises no gain.
+const BOX: f64 = 0.25;
+const BOX_SHRINK: f64 = 0.5;
+
 /// The longest cycle of vertices looked for.
 const CYCLE: usize = 6;
 
@@ -85,6 +93,38 @@ pub(super) fn tension_slp(
     data: &mut Data,
     opts: &KinematicsOptions,
     out: &mut IkSolution,
+) -> Result<Option<f64>> {
+    slp(model, q, data, opts, out, None)
+}
+
+/// [`tension_slp`] with the dense program's steps boxed after the first
+/// few: the last resort where the steps cycle about an optimum on a face
+/// of that program.
+///
+/// # Errors
+/// As [`tension_slp`].
+pub(super) fn tension_slp_boxed(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+) -> Result<Option<f64>> {
+    // Its steps after the first few have no certificate that no
+    // distribution exists: a maximising one below the ground is no answer.
+    Ok(slp(model, q, data, opts, out, Some(DENSE_FREE))?.filter(|v| *v > f64::NEG_INFINITY))
+}
+
+/// [`tension_slp`]'s steps; with `boxed`, every cable keeps within a box
+/// about its tension from the dense program's step after that many on,
+/// shrinking at each.
+fn slp(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+    boxed: Option<usize>,
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
@@ -140,6 +180,11 @@ pub(super) fn tension_slp(
     let mut last_step = f64::INFINITY;
     let mut changes = 0;
     let mut trust = TRUST;
+    let mut dense_steps: usize = 0;
+    // The box's half-width (a share of each tension) and the last boxed
+    // program's value.
+    let mut half_width = BOX;
+    let mut last_value = f64::NEG_INFINITY;
     for iterations in 0..=opts.max_iterations as usize {
         // The linearisation at the iterate, from each cable's state on its
         // curve and its rates there.
@@ -193,22 +238,46 @@ pub(super) fn tension_slp(
             // falls: the dense program with every cable's three rows,
             // theta >= t_min + s, theta >= floor and the linearised
             // highest <= t_max - s.
+            //
+            // Where only a few limits bind, that program's optimum is a
+            // face, and its vertices can take turns as the answer from one
+            // linearisation to the next: the steps cycle. Boxed, past its
+            // first steps, every cable keeps within a box about its
+            // tension that shrinks at each step, so the steps settle.
+            dense_steps += 1;
+            let boxed = boxed.is_some_and(|free| dense_steps > free).then_some(half_width);
             let rows: Vec<(usize, f64, f64, f64)> = cables
                 .iter()
                 .enumerate()
                 .flat_map(|(i, c)| {
+                    let theta = s.signed[i];
+                    let half = boxed.map_or(f64::INFINITY, |b| b * theta.max(floor));
                     [
                         (i, -1.0, 1.0, -c.tension_min),
-                        (i, -1.0, 0.0, -floor),
+                        (i, -1.0, 0.0, -floor.max(theta - half)),
                         (i, lp.rise[i], 1.0, lp.high_bound[i]),
+                        (i, 1.0, 0.0, theta + half),
                     ]
                 })
+                .filter(|r| r.3.is_finite())
                 .collect();
             let outcome = super::dense_margin(&s.columns[..m], &rhs, model.weight() / m as f64, rows.into_iter(), lp);
             match outcome? {
-                LpOutcome::Optimal(_) => lp.last[..m].copy_from_slice(&lp.tensions_out[..m]),
+                LpOutcome::Optimal(v) => {
+                    lp.last[..m].copy_from_slice(&lp.tensions_out[..m]);
+                    // A boxed step that promises no more than the last one
+                    // did: the steps are turning about the optimum.
+                    if boxed.is_some() {
+                        if v <= last_value {
+                            half_width *= BOX_SHRINK;
+                        }
+                        last_value = v;
+                    }
+                }
                 LpOutcome::Unbounded | LpOutcome::Failed => return Ok(None),
-                // No distribution keeps every cable above its floor.
+                // No distribution keeps every cable above its floor (a
+                // boxed program's says only that none does in the box).
+                LpOutcome::Infeasible if boxed.is_some() => return Ok(None),
                 LpOutcome::Infeasible => return Ok(Some(f64::NEG_INFINITY)),
             }
             history.clear();
