@@ -1032,6 +1032,7 @@ def catenary_max_margin(
     t_min: ArrayLike = 0.0,
     t_max: ArrayLike = np.inf,
     vertex: bool = True,
+    ground: float | None = None,
 ) -> dict[str, AnyArray]:
     """The wrench-feasibility margin of a redundant robot of catenary cables.
 
@@ -1042,7 +1043,12 @@ def catenary_max_margin(
     finds (the equalities and the active rows at ``g = s``: 3 m + 1 equations in the
     3 m + 1 unknowns), whose multipliers' signs and the inactive rows are checked.
     With ``vertex=False`` SLSQP's optimum as it stands (for an optimum on a face,
-    where fewer rows are active: accurate to SLSQP's tolerance only).
+    where fewer rows are active: accurate to SLSQP's tolerance only). With
+    ``ground`` (m), every cable's lowest point is held at or above that height
+    too (an inequality of SLSQP's, ``vertex=False`` only): at arc length
+    ``s* = -V_A / w`` from A where ``V_A < 0``, the elastic catenary's height
+    ``z(s) = (V_A s + w s^2 / 2) / EA + (sqrt(H^2 + (V_A + w s)^2) - T_A) / w``
+    above A.
 
     Returns
     -------
@@ -1054,7 +1060,11 @@ def catenary_max_margin(
     RuntimeError
         The optimiser or the polish did not converge (or the vertex is degenerate).
     """
-    m = _geometry_inputs(anchors, attachments, q)[0].shape[0]
+    if ground is not None and vertex:
+        raise ValueError("a ground needs vertex=False")
+    _, a_body, q_v = _geometry_inputs(anchors, attachments, q)
+    m = a_body.shape[0]
+    z_a = (a_body @ rotation(q_v).T + q_v[:3])[:, 2]
     lo, hi = _limits(t_min, t_max, m, "min_norm")
     prob, chord = _catenary_problem(anchors, attachments, q, mass, gravity, ea, w, lo, hi, None)
     # The line model's max-margin LP: max s, W T = f, t_min + s <= T <= t_max - s.
@@ -1079,6 +1089,17 @@ def catenary_max_margin(
         raise RuntimeError(f"line max-margin LP: {lp.message}")
     y0 = _line_seed(prob, np.maximum(lp.x[:m], 1e-3 * prob.force_scale), chord)
     n = 3 * m
+    w_v, ea_v = _per_cable(w, m, "w"), _per_cable(ea, m, "ea")
+
+    def clearance(z: Array) -> Array:
+        """Each cable's lowest point above the ground, over the mean chord."""
+        l0, hh, va = prob.split(z[:n])
+        s = np.clip(-va / w_v, 0.0, l0)
+        ta = np.hypot(hh, va)
+        dip = (va * s + w_v * s**2 / 2) / ea_v + (np.hypot(hh, va + w_v * s) - ta) / w_v
+        assert ground is not None
+        return (z_a + dip - ground) / prob.len_scale
+
     g0 = prob.ineq_all(y0)[0]
     one = np.ones((len(prob.ineq), 1))
     res = minimize(
@@ -1098,7 +1119,8 @@ def catenary_max_margin(
                 "fun": lambda z: prob.ineq_all(z[:n])[0] - z[n],
                 "jac": lambda z: np.hstack([prob.ineq_all(z[:n])[1], -one]),
             },
-        ],
+        ]
+        + ([] if ground is None else [{"type": "ineq", "fun": clearance}]),
         options=_SLSQP_OPTIONS,
     )
     z = np.asarray(res.x, dtype=float)

@@ -407,6 +407,75 @@ def test_margins_whose_steps_cycled_by_the_floor_settle_in_a_box() -> None:
             assert abs(margin - want) <= 1e-6, (margin, want)
 
 
+def test_margins_held_off_by_the_ground_match_scipy_with_a_ground() -> None:
+    # Far outside two heavy rings' workspaces (poses of
+    # benches/answer_sweep.py) the maximising distribution without the ground
+    # sags a cable below it. Held above the ground, the margin is finite and
+    # lower: scipy's SLSQP with each cable's lowest point as one more
+    # inequality.
+    cases = [
+        (
+            heavy_ring(8, 0.3, 0.0, 213.0),
+            [
+                [
+                    2.8850120326573805,
+                    1.1132519068841682,
+                    9.902755657606898,
+                    0.024603008547898958,
+                    0.020051312229195012,
+                    0.00379788268962801,
+                ],
+                [
+                    -1.8562946375758906,
+                    2.1776999914991673,
+                    9.386476926723564,
+                    -6.023610186990658e-05,
+                    -0.01987655782011223,
+                    0.01990885693910255,
+                ],
+                [
+                    -0.6348794038266146,
+                    2.95213937148867,
+                    11.542472144251088,
+                    0.005381737799886668,
+                    -0.03794210825496023,
+                    0.028184829709846065,
+                ],
+            ],
+        ),
+        (
+            heavy_ring(12, 0.15, 0.1, 320.0),
+            [
+                [
+                    1.8951846553799545,
+                    -0.009280829640920807,
+                    11.788150274728093,
+                    0.01673146708126333,
+                    0.035029956334893586,
+                    -0.048946247485257256,
+                ],
+            ],
+        ),
+    ]
+    for robot, q in cases:
+        got = robot.wrench_feasible(np.array(q), "catenary")
+        for p, margin in zip(q, got.margin, strict=True):
+            args = (
+                robot.towers,
+                robot.attachments,
+                p,
+                robot.mass,
+                robot.gravity,
+                robot.ea,
+                robot.w,
+            )
+            limits = (robot.tension_min, robot.tension_max)
+            held = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)
+            free = ref.catenary_max_margin(*args, *limits, vertex=False)
+            assert free["margin"] > held["margin"] + 5.0
+            assert abs(margin - held["margin"]) <= 1e-5, (margin, held["margin"])
+
+
 @pytest.mark.parametrize(
     ("name", "cable"),
     [

@@ -57,8 +57,9 @@ const TRUST_LENGTH: f64 = 0.1;
 ///
 /// # Errors
 /// [`CableError::Singular`] for a singular wrench matrix;
-/// [`CableError::NotConverged`] if the SLP does not converge within
-/// `opts.max_iterations` steps; those of the cable solves.
+/// [`CableError::NotConverged`] if no SLP converges within
+/// `opts.max_iterations` steps clear of the ground; those of the cable
+/// solves.
 pub(super) fn catenary_margin_redundant(
     model: &Manipulator,
     q: &Pose,
@@ -182,7 +183,13 @@ fn slp(
                 .fold(f64::INFINITY, f64::min)
         });
         if closed && balanced && step_norm <= opts.length_tolerance {
-            return super::tension::finish(model, s, iterations as usize, &residual, out);
+            // Below the ground: no answer here (the last resort knows it).
+            return super::tension::finish(model, s, iterations as usize, &residual, out)?.ok_or(
+                CableError::NotConverged {
+                    iterations,
+                    residual: step_norm,
+                },
+            );
         }
         if iterations >= opts.max_iterations {
             return Err(CableError::NotConverged {

@@ -30,6 +30,11 @@
 //! `face`). A step that would take a cable below its floor (1e-3 of the
 //! platform's weight per cable) takes the dense program with every cable's
 //! floor among its rows.
+//!
+//! Where both this and the length-space SLP give up, or their distribution
+//! sags below the ground, the last resorts box the dense program's steps
+//! (its optimum on a face whose vertices take turns) and then also raise
+//! each cable's floor to the tension at which it touches the ground.
 
 use nalgebra::{Vector2, Vector6};
 
@@ -94,12 +99,19 @@ pub(super) fn tension_slp(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<Option<f64>> {
-    slp(model, q, data, opts, out, None)
+    slp(model, q, data, opts, out, None, false)
 }
 
 /// [`tension_slp`] with the dense program's steps boxed after the first
-/// few: the last resort where the steps cycle about an optimum on a face
-/// of that program.
+/// few, and then also with the ground among the limits: the last resort
+/// where the steps cycle about an optimum on a face of that program, or
+/// their distribution sags below the ground.
+///
+/// The ground bounds each cable's lowest tension from below, exactly: the
+/// tension at which its catenary's lowest point touches the ground, found
+/// along its curve (the sag only deepens as the tension falls). So a
+/// program without a distribution above those bounds is the certificate
+/// that none clears the ground: -inf.
 ///
 /// # Errors
 /// As [`tension_slp`].
@@ -110,14 +122,16 @@ pub(super) fn tension_slp_boxed(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<Option<f64>> {
-    // Its steps after the first few have no certificate that no
-    // distribution exists: a maximising one below the ground is no answer.
-    Ok(slp(model, q, data, opts, out, Some(DENSE_FREE))?.filter(|v| *v > f64::NEG_INFINITY))
+    match slp(model, q, data, opts, out, Some(DENSE_FREE), false)? {
+        Some(v) => Ok(Some(v)),
+        None => slp(model, q, data, opts, out, Some(DENSE_FREE), true),
+    }
 }
 
 /// [`tension_slp`]'s steps; with `boxed`, every cable keeps within a box
 /// about its tension from the dense program's step after that many on,
-/// shrinking at each.
+/// shrinking at each; with `ground`, each cable's floor is at least its
+/// ground tension.
 fn slp(
     model: &Manipulator,
     q: &Pose,
@@ -125,6 +139,7 @@ fn slp(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
     boxed: Option<usize>,
+    ground: bool,
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
@@ -173,6 +188,22 @@ fn slp(
         };
         keep(i, &on, s, lp);
     }
+    let mut floors = vec![floor; m];
+    if ground && model.ground() > f64::NEG_INFINITY {
+        for i in 0..m {
+            let start = (s.state.forces[i], s.state.lengths[i]);
+            let Some(t) = ground_tension(&cables[i], &s.geometry[i], start, floor, model.ground(), opts) else {
+                return Ok(None);
+            };
+            floors[i] = t;
+            if s.signed[i] < t {
+                let Some(on) = onto_tension(&cables[i], &s.geometry[i], start, 1.05 * t, opts.length_tolerance) else {
+                    return Ok(None);
+                };
+                keep(i, &on, s, lp);
+            }
+        }
+    }
     let mut mode = Mode::Vertex;
     // The last vertices' places, newest last: a cycle returns to one of
     // them other than the last.
@@ -184,6 +215,7 @@ fn slp(
     // The box's half-width (a share of each tension) and the last boxed
     // program's value.
     let mut half_width = BOX;
+
     let mut last_value = f64::NEG_INFINITY;
     for iterations in 0..=opts.max_iterations as usize {
         // The linearisation at the iterate, from each cable's state on its
@@ -209,7 +241,7 @@ fn slp(
                 Mode::Vertex => true,
             };
             if holds {
-                return finish(model, s, iterations, &residual, out).map(Some);
+                return finish(model, s, iterations, &residual, out);
             }
             changes += 1;
             if changes > FACE_CHANGES {
@@ -232,7 +264,7 @@ fn slp(
                 max_margin(&s.columns[..m], &rhs, limits, &mut lp.margin),
                 MarginOutcome::Optimal(_)
             )
-            && lp.margin.tensions.iter().all(|t| *t >= floor);
+            && lp.margin.tensions.iter().zip(&floors).all(|(t, f)| t >= f);
         if mode == Mode::Vertex && !six_rows {
             // Below the floor, or a highest tension that rises as the lowest
             // falls: the dense program with every cable's three rows,
@@ -246,23 +278,7 @@ fn slp(
             // tension that shrinks at each step, so the steps settle.
             dense_steps += 1;
             let boxed = boxed.is_some_and(|free| dense_steps > free).then_some(half_width);
-            let rows: Vec<(usize, f64, f64, f64)> = cables
-                .iter()
-                .enumerate()
-                .flat_map(|(i, c)| {
-                    let theta = s.signed[i];
-                    let half = boxed.map_or(f64::INFINITY, |b| b * theta.max(floor));
-                    [
-                        (i, -1.0, 1.0, -c.tension_min),
-                        (i, -1.0, 0.0, -floor.max(theta - half)),
-                        (i, lp.rise[i], 1.0, lp.high_bound[i]),
-                        (i, 1.0, 0.0, theta + half),
-                    ]
-                })
-                .filter(|r| r.3.is_finite())
-                .collect();
-            let outcome = super::dense_margin(&s.columns[..m], &rhs, model.weight() / m as f64, rows.into_iter(), lp);
-            match outcome? {
+            match dense_program(model, s, lp, &floors, &rhs, boxed)? {
                 LpOutcome::Optimal(v) => {
                     lp.last[..m].copy_from_slice(&lp.tensions_out[..m]);
                     // A boxed step that promises no more than the last one
@@ -331,8 +347,8 @@ fn slp(
             let (theta, target) = (s.signed[i], lp.last[i]);
             let d = (target - theta).abs();
             let a = a.min(trust * theta / d.max(f64::MIN_POSITIVE));
-            if target < floor {
-                a.min(0.5 * (theta - floor) / (theta - target))
+            if target < floors[i] {
+                a.min(0.5 * (theta - floors[i]) / (theta - target))
             } else {
                 a
             }
@@ -354,6 +370,78 @@ fn slp(
         }
     }
     Ok(None)
+}
+
+/// The lowest tension (N) at which cable `spec`'s catenary through its
+/// ends `g` just clears the ground at height `ground`, at least `floor`:
+/// bisection along its curve (in the logarithm of the tension, to 1e-9 of
+/// it), from `start`. `None` where no tension up to 2^40 times the floor
+/// clears it.
+fn ground_tension(
+    spec: &CableSpec,
+    g: &crate::geometry::CableGeometry,
+    start: (EndForces, f64),
+    floor: f64,
+    ground: f64,
+    opts: &KinematicsOptions,
+) -> Option<f64> {
+    // Clear of the ground at lowest tension t (a tension that does not
+    // solve counts as below it: the deep loops do not).
+    let clear = |t: f64| {
+        onto_tension(spec, g, start, t, opts.length_tolerance)
+            .is_some_and(|on| g.platform_point.z + catenary::lowest_point_below_a(on.forces, spec.cable) >= ground)
+    };
+    if clear(floor) {
+        return Some(floor);
+    }
+    let (mut low, mut high) = (floor, 2.0 * floor);
+    while !clear(high) {
+        low = high;
+        high *= 2.0;
+        if high > floor * 2f64.powi(40) {
+            return None;
+        }
+    }
+    while high > low * (1.0 + 1e-9) {
+        let mid = (low * high).sqrt();
+        if clear(mid) {
+            high = mid;
+        } else {
+            low = mid;
+        }
+    }
+    Some(high)
+}
+
+/// The dense program at the iterate, every cable's rows theta >= t_min + s,
+/// theta >= its floor, the linearised highest <= t_max - s and, with
+/// `boxed`, |theta - theta_now| <= boxed theta_now.
+fn dense_program(
+    model: &Manipulator,
+    s: &crate::data::IkScratch,
+    lp: &mut crate::data::LpData,
+    floors: &[f64],
+    rhs: &Vector6<f64>,
+    boxed: Option<f64>,
+) -> Result<LpOutcome> {
+    let m = floors.len();
+    let rows: Vec<(usize, f64, f64, f64)> = model
+        .cables()
+        .iter()
+        .enumerate()
+        .flat_map(|(i, c)| {
+            let theta = s.signed[i];
+            let half = boxed.map_or(f64::INFINITY, |b| b * theta.max(floors[i]));
+            [
+                (i, -1.0, 1.0, -c.tension_min),
+                (i, -1.0, 0.0, -floors[i].max(theta - half)),
+                (i, lp.rise[i], 1.0, lp.high_bound[i]),
+                (i, 1.0, 0.0, theta + half),
+            ]
+        })
+        .filter(|r| r.3.is_finite())
+        .collect();
+    super::dense_margin(&s.columns[..m], rhs, model.weight() / m as f64, rows.into_iter(), lp)
 }
 
 /// A cable's state on its curve and the rates along it there.
@@ -466,15 +554,15 @@ fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::
 }
 
 /// The answer at the converged iterate: the margin of each cable's
-/// tensions, the distribution in `out`; -inf where a cable sags to the
-/// ground.
+/// tensions, the distribution in `out`; `None` where a cable sags below
+/// the ground (no answer: another distribution may clear it).
 pub(super) fn finish(
     model: &Manipulator,
     s: &mut crate::data::IkScratch,
     iterations: usize,
     residual: &Vector6<f64>,
     out: &mut IkSolution,
-) -> Result<f64> {
+) -> Result<Option<f64>> {
     let mut margin = f64::INFINITY;
     for (i, spec) in model.cables().iter().enumerate() {
         let (low, high) = catenary::tension_range(s.state.forces[i], s.free[i].0, spec.cable);
@@ -494,8 +582,8 @@ pub(super) fn finish(
         out,
     )?;
     match clear_of_ground(model, &s.geometry, out) {
-        Ok(()) => Ok(margin),
-        Err(CableError::SlackCable { .. }) => Ok(f64::NEG_INFINITY),
+        Ok(()) => Ok(Some(margin)),
+        Err(CableError::SlackCable { .. }) => Ok(None),
         Err(e) => Err(e),
     }
 }
