@@ -13,6 +13,7 @@ _S = npt.NDArray[np.int8]
 
 __version__: str
 __all__ = [
+    "STATUS",
     "CableModes",
     "ConvergenceError",
     "FkPose",
@@ -37,6 +38,8 @@ __all__ = [
     "modes_pose",
     "simulate_batch",
 ]
+
+STATUS: dict[int, str]
 
 class ConvergenceError(RuntimeError): ...
 class SlackCableError(ValueError): ...

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from typing import Final
 
+from fastcable._core import STATUS as _core_status
 from fastcable._core import ConvergenceError, SingularConfigurationError, SlackCableError
 
 __all__ = [
@@ -29,12 +30,5 @@ __all__ = [
     "SlackCableError",
 ]
 
-#: Per-row status codes of ``on_error="mask"`` batches.
-STATUS: Final[dict[int, str]] = {
-    0: "ok",
-    1: "invalid input",
-    2: "not converged",
-    3: "slack cable",
-    4: "singular configuration",
-    5: "other error",
-}
+#: Per-row status codes of ``on_error="mask"`` batches (the core's).
+STATUS: Final[dict[int, str]] = dict(sorted(_core_status.items()))

@@ -68,7 +68,30 @@ pub enum CableError {
     },
 }
 
+/// The status of one row of a batch: 0 where it solved, else the kind of
+/// its error ([`CableError::status`]), with each code's name; 5 is left
+/// for an error of none of these kinds.
+pub const STATUS: [(i8, &str); 6] = [
+    (0, "ok"),
+    (1, "invalid input"),
+    (2, "not converged"),
+    (3, "slack cable"),
+    (4, "singular configuration"),
+    (5, "other error"),
+];
+
 impl CableError {
+    /// This error's row status, a code of [`STATUS`].
+    #[must_use]
+    pub fn status(&self) -> i8 {
+        match self {
+            Self::InvalidInput { .. } => 1,
+            Self::NotConverged { .. } | Self::Flipped { .. } | Self::Unstable { .. } => 2,
+            Self::SlackCable { .. } => 3,
+            Self::Singular { .. } => 4,
+        }
+    }
+
     /// The iterations a solver spent before this error, where it reports them.
     #[must_use]
     pub fn iterations(&self) -> Option<u32> {

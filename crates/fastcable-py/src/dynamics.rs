@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays::{poses_with_lengths, row_of, slice, Array1};
-use crate::errors::{status_code, to_pyerr};
+use crate::errors::to_pyerr;
 use crate::model::Model;
 use crate::options::{parse_model, solve_options};
 
@@ -189,7 +189,7 @@ impl ModesBatch {
         let s: Vec<i8> = self
             .rows
             .iter()
-            .map(|r| r.as_ref().err().map_or(0, status_code))
+            .map(|r| r.as_ref().err().map_or(0, fastcable_core::CableError::status))
             .collect();
         PyArray1::from_vec(py, s)
     }

@@ -26,17 +26,6 @@ create_exception!(
     "The wrench matrix or a Jacobian is singular at this configuration (attribute: row)."
 );
 
-/// Row status codes, the same as `fastcable._errors.STATUS`.
-pub(crate) fn status_code(e: &CableError) -> i8 {
-    match e {
-        CableError::InvalidInput { .. } => 1,
-        CableError::NotConverged { .. } | CableError::Flipped { .. } | CableError::Unstable { .. } => 2,
-        CableError::SlackCable { .. } => 3,
-        CableError::Singular { .. } => 4,
-        _ => 5,
-    }
-}
-
 /// The one place where core errors become Python exceptions.
 pub(crate) fn to_pyerr(py: Python<'_>, e: &CableError, row: Option<usize>) -> PyErr {
     let at = row.map(|r| format!(" (row {r})")).unwrap_or_default();
@@ -103,7 +92,7 @@ pub(crate) fn each_row<T>(
                     return Err(to_pyerr(py, e, Some(i)));
                 }
                 row(Err(e));
-                status.push(status_code(e));
+                status.push(e.status());
             }
         }
     }

@@ -23,6 +23,12 @@ use model::Model;
 #[pymodule(name = "_core")]
 fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    m.add(
+        "STATUS",
+        fastcable_core::error::STATUS
+            .into_iter()
+            .collect::<std::collections::HashMap<i8, &str>>(),
+    )?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces_one, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_shape, m)?)?;
