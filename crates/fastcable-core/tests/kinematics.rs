@@ -251,3 +251,48 @@ fn euler_convention_is_rz_ry_rx() {
     let rz = nalgebra::Matrix3::new(g.cos(), -g.sin(), 0.0, g.sin(), g.cos(), 0.0, 0.0, 0.0, 1.0);
     assert!((r - rz * ry * rx).amax() < 1e-15);
 }
+
+#[test]
+fn pose_history_extrapolates_a_smooth_motion_and_not_a_jump() {
+    use fastcable_core::fk::PoseHistory;
+    let mut h = PoseHistory::default();
+    assert_eq!(h.guess(), None);
+    h.push([0.0, 0.0, 8.0, 0.0, 0.0, 0.0]);
+    assert_eq!(h.guess(), Some([0.0, 0.0, 8.0, 0.0, 0.0, 0.0]));
+    h.push([0.01, 0.0, 8.0, 0.0, 0.0, 0.002]);
+    assert_eq!(h.guess(), Some([0.02, 0.0, 8.0, 0.0, 0.0, 0.004]));
+    // A step of more than 5 cm is a jump: the latest answer alone.
+    h.push([0.2, 0.0, 8.0, 0.0, 0.0, 0.002]);
+    assert_eq!(h.guess(), Some([0.2, 0.0, 8.0, 0.0, 0.0, 0.002]));
+    h.clear();
+    assert_eq!(h.guess(), None);
+}
+
+#[test]
+fn fk_along_a_line_started_from_its_history_returns_its_poses() {
+    use fastcable_core::fk::PoseHistory;
+    let model = Manipulator::fast();
+    let opts = KinematicsOptions::default();
+    let mut data = Data::new(&model);
+    let mut history = PoseHistory::default();
+    let mut sol = fastcable_core::FkSolution::new(&model);
+    for k in 0..20 {
+        let q: Pose = [0.01 * f64::from(k), -0.005 * f64::from(k), 8.6, 0.0, 0.0, 0.0];
+        let l = ik::ik(&model, CableModel::Catenary, &q, &opts).unwrap().lengths;
+        let guess = history.guess();
+        fk::fk_into(
+            &model,
+            CableModel::Catenary,
+            &l,
+            guess.as_ref(),
+            &mut data,
+            &opts,
+            &mut sol,
+        )
+        .unwrap();
+        history.push(sol.pose);
+        for (a, b) in sol.pose.iter().zip(&q) {
+            assert!((a - b).abs() < 1e-9, "{:?} {:?}", sol.pose, q);
+        }
+    }
+}

@@ -2,6 +2,7 @@
 //! outputs, the previous FK pose as the next FK's start, and nothing
 //! allocated in Rust per call.
 
+use fastcable_core::fk::PoseHistory;
 use fastcable_core::{fk, ik, CableModel, Data, FkSolution, IkSolution, KinematicsOptions, Manipulator, Pose};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -30,10 +31,9 @@ pub(crate) struct Tracker {
     data: Data,
     ik: IkSolution,
     fk: FkSolution,
-    /// The last two converged FK poses, the latest first: the next FK starts
-    /// from their linear extrapolation.
-    start: Option<Pose>,
-    before: Option<Pose>,
+    /// The last converged FK poses: the next FK starts from their
+    /// extrapolation.
+    history: PoseHistory,
     last: Last,
 }
 
@@ -52,23 +52,6 @@ fn float_array<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArr
         .cast_into::<PyArray1<f64>>()
         .map(|a| a.readonly())
         .map_err(|_| PyValueError::new_err(format!("{name} must be one row of numbers")))
-}
-
-/// The next FK's start: the last two poses extrapolated linearly (a
-/// trajectory's next sample to second order), the last pose alone after one
-/// call or after a jump (a step of more than 5 cm or 50 mrad).
-fn extrapolate(latest: Option<Pose>, previous: Option<Pose>) -> Option<Pose> {
-    let (a, b) = match (latest, previous) {
-        (Some(a), Some(b)) => (a, b),
-        (a, _) => return a,
-    };
-    let step = |k: usize| (a[k] - b[k]).abs();
-    let smooth = (0..3).all(|k| step(k) <= 0.05) && (3..6).all(|k| step(k) <= 0.05);
-    Some(if smooth {
-        std::array::from_fn(|k| 2.0 * a[k] - b[k])
-    } else {
-        a
-    })
 }
 
 /// `values` into `out` (length checked) or a new array.
@@ -110,8 +93,7 @@ impl Tracker {
             ik: IkSolution::new(&model),
             fk: FkSolution::new(&model),
             model,
-            start: None,
-            before: None,
+            history: PoseHistory::default(),
             last: Last::None,
         })
     }
@@ -169,18 +151,18 @@ impl Tracker {
             opts,
             data,
             fk: solution,
-            start,
-            before,
+            history,
             last,
             ..
         } = self;
         *last = Last::None;
-        let (latest, previous) = (start.take(), before.take());
-        let guess = extrapolate(latest, previous);
+        let guess = history.guess();
+        // A failure forgets the history: the next call starts afresh.
+        let mut kept = std::mem::take(history);
         py.detach(|| fk::fk_into(model, *kind, l, guess.as_ref(), data, opts, solution))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        *before = latest;
-        *start = Some(solution.pose);
+        kept.push(solution.pose);
+        *history = kept;
         *last = Last::Fk;
         write_out(py, &solution.pose, out)
     }
@@ -188,8 +170,7 @@ impl Tracker {
     /// Forgets the warm starts: the next FK starts from the model's default.
     fn reset(&mut self) {
         self.data.reset();
-        self.start = None;
-        self.before = None;
+        self.history.clear();
         self.last = Last::None;
     }
 

@@ -4,12 +4,16 @@
 //! * [`seed`]: the start when none is given (the line model's inverse map);
 //! * [`coupled`]: the catenary's coupled Newton on pose and forces (fast);
 //! * [`energy`]: damped Newton on the potential energy (robust);
-//! * [`checks`]: upright, stable, canonical angles.
+//! * [`checks`]: upright, stable, canonical angles;
+//! * [`track`]: the start along a trajectory, from the last answers.
 
 mod checks;
 mod coupled;
 mod energy;
 mod seed;
+mod track;
+
+pub use track::PoseHistory;
 
 use nalgebra::{Vector2, Vector3};
 
