@@ -1075,7 +1075,7 @@ def test_mask_marks_bad_rows_and_keeps_good_ones(robot, cable):
 
 def test_rust_and_python_fast_defaults_agree(robot):
     """The FAST model is embedded twice (the Rust core's `Manipulator::fast` for
-    the benches, the package's data/fast.toml for users): they must not drift."""
+    the benches, the package's data/models/fast-40m.toml for users): they must not drift."""
     from fastcable import _core
 
     native = _core.Model.fast()
@@ -1084,7 +1084,7 @@ def test_rust_and_python_fast_defaults_agree(robot):
     q = np.array([1.0, -0.5, 9.0, 0.01, -0.02, 0.005])
     a = native.ik(q[None], "catenary", tolerance=1e-12, max_iterations=60, raise_errors=True)
     b = robot.ik(q, "catenary")
-    np.testing.assert_allclose(a[0][0], b.lengths, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a["lengths"][0], b.lengths, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize(

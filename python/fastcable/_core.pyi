@@ -2,7 +2,7 @@
 # Every array argument is a C-contiguous float64 array; the Python layer
 # (fastcable.cable, fastcable.manipulator) normalises and broadcasts inputs.
 
-from typing import final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -33,7 +33,6 @@ __all__ = [
     "catenary_forces_one",
     "catenary_profile",
     "catenary_shape",
-    "ik_loaded",
     "modes",
     "modes_pose",
     "simulate_batch",
@@ -111,7 +110,7 @@ class Model:
         max_iterations: int,
         raise_errors: bool,
         distribution: str = "min_norm",
-    ) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, _F, _U, _F, _S]: ...
+    ) -> dict[str, npt.NDArray[Any]]: ...
     def ik_pose(
         self,
         pose: _F,
@@ -140,7 +139,7 @@ class Model:
         tolerance: float,
         max_iterations: int,
         raise_errors: bool,
-    ) -> tuple[_F, _F, _F, _F, _F, _U, _F, _S]: ...
+    ) -> dict[str, npt.NDArray[Any]]: ...
     def wrench_margin(
         self,
         poses: _F,
@@ -150,7 +149,7 @@ class Model:
         tolerance: float,
         max_iterations: int,
         raise_errors: bool,
-    ) -> tuple[_F, _F, _S]: ...
+    ) -> dict[str, npt.NDArray[Any]]: ...
     def wrench_margin_pose(
         self,
         pose: _F,
@@ -177,7 +176,7 @@ class Model:
         wrench: bool = False,
         tolerance: float = 1e-12,
         raise_errors: bool = True,
-    ) -> _F: ...
+    ) -> dict[str, npt.NDArray[Any]]: ...
     def parameter_jacobian(
         self,
         poses: _F,
@@ -186,7 +185,8 @@ class Model:
         *,
         tolerance: float = 1e-12,
         raise_errors: bool = True,
-    ) -> _F: ...
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    def ik_loaded(self, poses: _F, wrenches: _F, cable: str, *, tolerance: float = 1e-12) -> _F: ...
     @property
     def n_cables(self) -> int: ...
     @property
@@ -408,9 +408,6 @@ class Simulator:
     @property
     def violation(self) -> tuple[float, int, float] | None: ...
 
-def ik_loaded(
-    model: Model, pose: _F, wrench: _F, cable: str, *, tolerance: float = 1e-12
-) -> _F: ...
 def simulate_batch(
     models: list[Model],
     cable: str,

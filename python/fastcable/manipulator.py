@@ -520,8 +520,7 @@ class Manipulator:
             raise_errors=raise_errors(on_error),
             distribution=check_distribution(distribution),
         )
-        out = (*out[:7], out[7].reshape(len(q), self.n_cables, 3), *out[8:])
-        return IkResult(*(_out(a, single) for a in out))
+        return IkResult(**{k: _out(v, single) for k, v in out.items()})
 
     def fk(
         self,
@@ -590,8 +589,7 @@ class Manipulator:
             max_iterations=its_max,
             raise_errors=raise_errors(on_error),
         )
-        out = (*out[:3], out[3].reshape(len(lengths_2d), self.n_cables, 3), *out[4:])
-        return FkResult(*(_out(a, single) for a in out))
+        return FkResult(**{k: _out(v, single) for k, v in out.items()})
 
     def tracker(
         self,
@@ -691,7 +689,7 @@ class Manipulator:
                 )
                 return _single(WrenchFeasibility, _MarginPose(value, which))
         q, single = as_rows6(poses, "poses")
-        margin, worst, status = self._core.wrench_margin(
+        out = self._core.wrench_margin(
             q,
             check_cable(cable),
             loads,
@@ -699,12 +697,13 @@ class Manipulator:
             max_iterations=its_max,
             raise_errors=raise_errors(on_error),
         )
+        margin, worst = out["margin"], out["worst"]
         feasible = np.asarray(margin >= 0.0)
         index = np.where(np.isfinite(worst), worst, 0).astype(np.intp)
         return WrenchFeasibility(
             feasible=_out(feasible, single),
             margin=_out(margin, single),
-            status=_out(status, single),
+            status=_out(out["status"], single),
             worst=_out(index, single),
         )
 
@@ -773,7 +772,7 @@ class Manipulator:
             check_cable(cable),
             tolerance=tol,
             raise_errors=raise_errors(on_error),
-        ).reshape(-1, 6, 6)
+        )["stiffness"]
         if basis == "twist":
             k[:, :, 3:] = _to_twist(k, q)
         return _out(k, single)
@@ -819,7 +818,7 @@ class Manipulator:
             tolerance=tol,
             raise_errors=raise_errors(on_error),
         )
-        return ParameterJacobian.from_matrix(jac.reshape(len(q), 6, 1 + 9 * self.n_cables), single)
+        return ParameterJacobian.from_matrix(jac["matrix"], single)
 
     def modes(
         self,
@@ -905,8 +904,51 @@ class Manipulator:
             wrench=True,
             tolerance=tol,
             raise_errors=raise_errors(on_error),
-        )
+        )["wrench"]
         return _out(w, single)
+
+    def loaded_lengths(
+        self,
+        poses: npt.ArrayLike,
+        wrenches: npt.ArrayLike,
+        cable: CableName = "catenary",
+        *,
+        tolerance: float = 1e-12,
+    ) -> Float:
+        """Unstrained lengths that hold ``poses`` with ``wrenches`` applied besides the weight.
+
+        IK of a loaded platform: a known payload, a steady wind, or the
+        inertial wrench ``-(m a, I alpha + omega x I omega)`` of a planned
+        motion (a feed-forward). Zero wrenches give :meth:`ik`'s lengths.
+
+        Parameters
+        ----------
+        poses : array_like, (6,) or (n, 6)
+            [x, y, z, alpha, beta, gamma] (m, rad).
+        wrenches : array_like, (6,) or (n, 6)
+            Force (N) and moment about the platform's origin (N m), in the
+            inertial frame, one per pose.
+        cable : {"catenary", "line"}
+        tolerance : float
+            Relative tolerance of the cable equations.
+
+        Returns
+        -------
+        ndarray, (m,) or (n, m)
+            Unstrained lengths (m).
+
+        Raises
+        ------
+        ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
+            As :meth:`ik` with ``on_error="raise"``; ``.row`` names the pose.
+        """
+        q, single = as_rows6(poses, "poses")
+        w, _ = as_rows6(wrenches, "wrenches")
+        if w.shape != q.shape:
+            raise invalid("wrenches", w.shape, f"must be one (6,) row per pose: {q.shape}")
+        tol, _ = check_options(tolerance, 60)
+        out = self._core.ik_loaded(q, w, check_cable(cable), tolerance=tol)
+        return _out(out, single)
 
 
 def _rebuild(config: dict[str, Any], source: str) -> Manipulator:

@@ -7,7 +7,9 @@
 //! trajectory needs.
 //!
 //! Kinematics batches answer in [`Rows`]: one row of values per input row,
-//! laid out as the function documents, with the solver's report per row.
+//! laid out in named [`Field`]s the rows carry, with the solver's report per
+//! row. The layout is written once, here: a caller reads a field by its name
+//! and shape, never by an offset of its own.
 
 use nalgebra::Vector6;
 
@@ -114,10 +116,37 @@ pub struct Report {
     pub residual: f64,
 }
 
-/// Per-row results of a batch: `width` values per row (NaN where the row
-/// failed) and each row's report or error.
+/// One named block of a batch row: its name and the shape of its values
+/// within one row (row-major; empty for a scalar).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Field {
+    /// The block's name (the Python result's attribute).
+    pub name: &'static str,
+    /// Its shape in one row.
+    pub shape: Vec<usize>,
+}
+
+impl Field {
+    fn new(name: &'static str, shape: &[usize]) -> Self {
+        Self {
+            name,
+            shape: shape.to_vec(),
+        }
+    }
+    /// Values per row.
+    #[must_use]
+    pub fn size(&self) -> usize {
+        self.shape.iter().product()
+    }
+}
+
+/// Per-row results of a batch: the values of its [`Field`]s, one after the
+/// other in each row (NaN where the row failed), and each row's report or
+/// error.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rows {
+    fields: Vec<Field>,
     width: usize,
     values: Vec<f64>,
     reports: Vec<Result<Report>>,
@@ -139,6 +168,24 @@ impl Rows {
     pub fn width(&self) -> usize {
         self.width
     }
+    /// The named blocks of a row, in order.
+    #[must_use]
+    pub fn fields(&self) -> &[Field] {
+        &self.fields
+    }
+    /// The values of field `k` of [`Rows::fields`] in every row, row-major
+    /// (n x its size).
+    ///
+    /// # Panics
+    /// If there is no field `k`.
+    #[must_use]
+    pub fn column(&self, k: usize) -> Vec<f64> {
+        let offset: usize = self.fields[..k].iter().map(Field::size).sum();
+        let size = self.fields[k].size();
+        (0..self.len())
+            .flat_map(|i| self.row(i)[offset..offset + size].iter().copied())
+            .collect()
+    }
     /// Row `i`'s values.
     #[must_use]
     pub fn row(&self, i: usize) -> &[f64] {
@@ -156,12 +203,13 @@ impl Rows {
 }
 
 /// Runs `f` on every row with a per-worker state made by `init`, each row
-/// writing its `width` values into its slice of the output.
-fn run_rows<S, I, F>(n: usize, width: usize, init: I, f: F) -> Rows
+/// writing the values of `fields` into its slice of the output.
+fn run_rows<S, I, F>(n: usize, fields: Vec<Field>, init: I, f: F) -> Rows
 where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, usize, &mut [f64]) -> Result<Report> + Sync + Send,
 {
+    let width = fields.iter().map(Field::size).sum();
     let mut values = vec![f64::NAN; n * width];
     let mut reports = vec![Ok(Report::default()); n];
     let run = |s: &mut S, i: usize, row: &mut [f64], report: &mut Result<Report>| {
@@ -185,7 +233,12 @@ where
             }
         }
     }
-    Rows { width, values, reports }
+    Rows {
+        fields,
+        width,
+        values,
+        reports,
+    }
 }
 
 /// Splits a flat (n x m) length array into rows of the model's m cables.
@@ -215,31 +268,31 @@ fn one_row_per_pose(model: &Manipulator, poses: &[Pose], lengths: &[f64]) -> Res
     }
 }
 
-/// The values of an IK row, m each: lengths, H, V_A, span, height, chord,
-/// the active limits (-1, 0, +1, as floats); then the exit points (3m, x y z
-/// per cable) and the wrap angles (m).
-pub const IK_FIELDS: [&str; 9] = [
-    "lengths",
-    "H",
-    "V_A",
-    "span",
-    "height",
-    "chord",
-    "active",
-    "exit_points",
-    "wrap_angles",
-];
-
-/// Values per row of an IK batch of `m` cables.
+/// The fields of an IK row of `m` cables: lengths, H, V_A, span, height,
+/// chord and the active limits (-1, 0, +1, as floats), m each; the exit
+/// points (m x 3) and the wrap angles (m).
 #[must_use]
-pub fn ik_width(m: usize) -> usize {
-    11 * m
+pub fn ik_fields(m: usize) -> Vec<Field> {
+    let mut out: Vec<Field> = ["lengths", "H", "V_A", "span", "height", "chord", "active"]
+        .into_iter()
+        .map(|name| Field::new(name, &[m]))
+        .collect();
+    out.push(Field::new("exit_points", &[m, 3]));
+    out.push(Field::new("wrap_angles", &[m]));
+    out
 }
 
-/// Values per row of an FK batch of `m` cables.
+/// The fields of an FK row of `m` cables: the pose (6), H and V_A (m each),
+/// the exit points (m x 3) and the wrap angles (m).
 #[must_use]
-pub fn fk_width(m: usize) -> usize {
-    6 + 6 * m
+pub fn fk_fields(m: usize) -> Vec<Field> {
+    vec![
+        Field::new("poses", &[6]),
+        Field::new("H", &[m]),
+        Field::new("V_A", &[m]),
+        Field::new("exit_points", &[m, 3]),
+        Field::new("wrap_angles", &[m]),
+    ]
 }
 
 /// Writes the exit points (3 per cable) and wrap angles into `row`.
@@ -278,13 +331,13 @@ fn write_ik(s: &IkSolution, row: &mut [f64]) -> Report {
     }
 }
 
-/// IK of many poses: rows of [`IK_FIELDS`], each m wide.
+/// IK of many poses: rows of [`ik_fields`].
 #[must_use]
 pub fn ik_batch(model: &Manipulator, kind: CableModel, poses: &[Pose], opts: &KinematicsOptions) -> Rows {
     let m = model.n_cables();
     run_rows(
         poses.len(),
-        ik_width(m),
+        ik_fields(m),
         || (Data::new(model), IkSolution::new(model)),
         |(data, out), i, row| {
             data.reset();
@@ -293,10 +346,6 @@ pub fn ik_batch(model: &Manipulator, kind: CableModel, poses: &[Pose], opts: &Ki
         },
     )
 }
-
-/// The values of an FK row: the pose (6), H and V_A (m each), the exit
-/// points (3m) and the wrap angles (m).
-pub const FK_FIELDS: [&str; 5] = ["poses", "H", "V_A", "exit_points", "wrap_angles"];
 
 fn write_fk(s: &FkSolution, row: &mut [f64]) -> Report {
     let m = s.forces.len();
@@ -317,7 +366,7 @@ fn write_fk(s: &FkSolution, row: &mut [f64]) -> Report {
 
 /// FK of many independent length sets, `lengths` flat (n x m). `guesses`
 /// is empty (default start), one pose for all rows, or one per row: rows of
-/// [`FK_FIELDS`].
+/// [`fk_fields`].
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] if `lengths` is not a whole number of rows
@@ -334,7 +383,7 @@ pub fn fk_batch(
     let m = model.n_cables();
     Ok(run_rows(
         n,
-        fk_width(m),
+        fk_fields(m),
         || (Data::new(model), FkSolution::new(model)),
         |(data, out), i, row| {
             data.reset();
@@ -363,7 +412,7 @@ fn check_guesses(k: usize, n: usize) -> Result<()> {
 /// FK along an ordered sequence (a trajectory), `lengths` flat (n x m):
 /// row k starts from row k-1's solution (row 0 from `guess`, or the default
 /// start). A failed row does not stop the sequence; the next row starts
-/// from the last good solution. Rows of [`FK_FIELDS`].
+/// from the last good solution. Rows of [`fk_fields`].
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] if `lengths` is not a whole number of rows.
@@ -379,9 +428,11 @@ pub fn fk_sequence(
     let mut data = Data::new(model);
     let mut out = FkSolution::new(model);
     let mut last = guess.copied();
-    let mut values = vec![f64::NAN; n * fk_width(m)];
+    let fields = fk_fields(m);
+    let width = fields.iter().map(Field::size).sum();
+    let mut values = vec![f64::NAN; n * width];
     let mut reports = Vec::with_capacity(n);
-    for (i, row) in values.chunks_mut(fk_width(m)).enumerate() {
+    for (i, row) in values.chunks_mut(width).enumerate() {
         let r = fk_into(
             model,
             kind,
@@ -397,14 +448,15 @@ pub fn fk_sequence(
         }));
     }
     Ok(Rows {
-        width: fk_width(m),
+        fields,
+        width,
         values,
         reports,
     })
 }
 
-/// Stiffness matrices (36 values, row-major) or, with `wrench`, net wrenches
-/// (6 values) at poses with lengths flat (n x m).
+/// Stiffness matrices (field "stiffness", 6 x 6) or, with `wrench`, net
+/// wrenches (field "wrench", 6) at poses with lengths flat (n x m).
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] if `lengths` does not hold one row per pose.
@@ -420,7 +472,11 @@ pub fn stiffness_batch(
     one_row_per_pose(model, poses, lengths)?;
     Ok(run_rows(
         poses.len(),
-        if wrench { 6 } else { 36 },
+        vec![if wrench {
+            Field::new("wrench", &[6])
+        } else {
+            Field::new("stiffness", &[6, 6])
+        }],
         || Data::new(model),
         |data, i, row| {
             let l = &lengths[i * m..(i + 1) * m];
@@ -435,7 +491,8 @@ pub fn stiffness_batch(
 }
 
 /// The parameter Jacobians of equilibrium poses (see [`crate::sensitivity`]):
-/// rows of 6 x (1 + 9 m) values at poses with lengths flat (n x m).
+/// rows of one field "matrix", 6 x (1 + 9 m), at poses with lengths flat
+/// (n x m).
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] if `lengths` does not hold one row per pose.
@@ -450,7 +507,7 @@ pub fn parameter_jacobian_batch(
     one_row_per_pose(model, poses, lengths)?;
     Ok(run_rows(
         poses.len(),
-        6 * parameter_columns(m),
+        vec![Field::new("matrix", &[6, parameter_columns(m)])],
         || Data::new(model),
         |data, i, row| {
             pose_parameter_jacobian(model, kind, &poses[i], &lengths[i * m..(i + 1) * m], data, opts, row)?;
@@ -461,8 +518,9 @@ pub fn parameter_jacobian_batch(
 
 /// The wrench-feasibility margins (N) of many poses under a set of
 /// external wrenches (see [`feasibility::loads`]; none: the weight alone),
-/// each of which the platform must hold: rows of (the smallest margin over
-/// the wrenches, the index of the wrench that sets it).
+/// each of which the platform must hold: rows of "margin" (the smallest
+/// margin over the wrenches) and "worst" (the index of the wrench that sets
+/// it).
 ///
 /// # Errors
 /// [`crate::CableError::InvalidInput`] for a non-finite wrench.
@@ -477,7 +535,7 @@ pub fn wrench_margin_batch(
     let loads = feasibility::loads(model, wrenches)?;
     Ok(run_rows(
         poses.len(),
-        2,
+        vec![Field::new("margin", &[]), Field::new("worst", &[])],
         || (Data::new(model), IkSolution::new(model)),
         |(data, out), i, row| {
             let (margin, worst) = feasibility::worst_margin(&loads, kind, &poses[i], data, opts, out)?;

@@ -7,6 +7,7 @@
 use nalgebra::{Dyn, Matrix2, Matrix3, Matrix6x2, OMatrix, Vector2, Vector3, Vector6, U6};
 
 use crate::distribution::Active;
+use crate::error::{CableError, Result};
 
 use crate::catenary::{EndForces, Evaluation};
 use crate::force::CableForce;
@@ -37,7 +38,7 @@ pub struct Data {
     /// The wrench-feasibility LP's problem and tableau.
     pub(crate) lp: LpData,
     /// The modes' eigensolver's storage, kept for the next call.
-    pub(crate) eigen: crate::dynamics::EigenScratch,
+    pub(crate) eigen: crate::dynamics::eigen::Scratch,
 }
 
 /// The wrench-feasibility programs' data: the LP's rows g x <= h and
@@ -323,7 +324,7 @@ impl Data {
             },
             multipliers: None,
             lp: LpData::sized(m),
-            eigen: crate::dynamics::EigenScratch::default(),
+            eigen: crate::dynamics::eigen::Scratch::default(),
         }
     }
 
@@ -337,5 +338,18 @@ impl Data {
     #[must_use]
     pub fn n_cables(&self) -> usize {
         self.n_cables
+    }
+}
+
+/// Refuses scratch state sized for another model.
+pub(crate) fn check_data(model: &Manipulator, data: &Data) -> Result<()> {
+    if data.n_cables() == model.n_cables() {
+        Ok(())
+    } else {
+        Err(CableError::InvalidInput {
+            name: "data",
+            value: data.n_cables() as f64,
+            reason: "scratch state sized for another model",
+        })
     }
 }

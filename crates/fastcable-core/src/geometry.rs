@@ -7,7 +7,9 @@
 //! straight cable's tangent point on the pulley, with the wrapped arc.
 //! Without a pulley both are the chord from A to the anchor.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix6x2, Vector3, Vector6};
+
+use crate::catenary::EndForces;
 
 use crate::model::{CableSpec, Manipulator};
 use crate::pose::{position, rotation, Pose};
@@ -132,4 +134,26 @@ pub fn cable_geometry(model: &Manipulator, q: &Pose) -> Vec<CableGeometry> {
     let mut out = Vec::with_capacity(model.n_cables());
     cable_geometry_into(model, q, &mut out);
     out
+}
+
+/// The end forces of straight cables of tensions `t` on `geometry`.
+pub(crate) fn line_forces(geometry: &[CableGeometry], t: &[f64], out: &mut [EndForces]) {
+    for ((f, g), &t) in out.iter_mut().zip(geometry).zip(t) {
+        *f = EndForces {
+            horizontal: t * (g.span / g.chord),
+            vertical_a: t * (g.height / g.chord),
+        };
+    }
+}
+
+/// The 6x2 map from a cable's (H, V_A) to its wrench on the platform.
+pub(crate) fn force_map(g: &CableGeometry) -> Matrix6x2<f64> {
+    let e = g.direction;
+    let z = Vector3::z();
+    let me = g.lever.cross(&e);
+    let mz = g.lever.cross(&z);
+    Matrix6x2::from_columns(&[
+        Vector6::new(e.x, e.y, e.z, me.x, me.y, me.z),
+        Vector6::new(z.x, z.y, z.z, mz.x, mz.y, mz.z),
+    ])
 }

@@ -50,6 +50,7 @@ pub mod pulley;
 pub mod sensitivity;
 pub mod statics;
 pub mod stiffness;
+mod taut;
 
 pub use catenary::{Cable, EndForces, SolverOptions};
 pub use data::Data;

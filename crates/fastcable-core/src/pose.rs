@@ -3,6 +3,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use crate::error::{finite, CableError, Result};
+
 /// A platform pose: position of O' (m) and Z-Y-X Euler angles (rad).
 pub type Pose = [f64; 6];
 
@@ -64,4 +66,21 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
         axis = -axis;
     }
     axis * angle
+}
+
+/// Checks a pose: finite and bounded.
+pub(crate) fn validate_pose(q: &Pose, name: &'static str) -> Result<()> {
+    for v in q {
+        finite(name, *v)?;
+        // 1000 km or a million radians: no robot's pose, and beyond them
+        // lengths and angles lose their precision.
+        if v.abs() > 1e6 {
+            return Err(CableError::InvalidInput {
+                name,
+                value: *v,
+                reason: "must be within +-1e6 (m or rad)",
+            });
+        }
+    }
+    Ok(())
 }

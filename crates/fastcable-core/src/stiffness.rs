@@ -1,12 +1,13 @@
 //! The platform's stiffness and net wrench at fixed unstrained lengths.
 
+use crate::data::check_data;
 use crate::data::Data;
 use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian};
 use crate::error::Result;
 use crate::force::CableModel;
-use crate::ik::{check_data, validate_pose};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
+use crate::pose::validate_pose;
 use crate::pose::Pose;
 
 /// The platform's 6x6 stiffness matrix at fixed unstrained lengths:

@@ -3,9 +3,11 @@
 
 use fastcable_core::batch::{Report, Rows};
 use fastcable_core::Pose;
+use nalgebra::Vector6;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors::{each_row, failure_report};
 
@@ -40,21 +42,11 @@ pub(crate) fn rows6<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResul
     Ok(rows)
 }
 
-/// The blocks of a batch's rows as (n, size) arrays, the solver's report
-/// per row (the failure's where a row failed), and the status codes; raises
-/// for the first failed row when `raise_errors`.
-#[allow(clippy::type_complexity)]
-pub(crate) fn split_rows<'py>(
-    py: Python<'py>,
-    rows: &Rows,
-    sizes: &[usize],
-    raise_errors: bool,
-) -> PyResult<(
-    Vec<Array2<'py>>,
-    Bound<'py, PyArray1<u32>>,
-    Array1<'py>,
-    Bound<'py, PyArray1<i8>>,
-)> {
+/// A batch's answer by name: each of its fields as an (n, *shape) array,
+/// beside "iterations" (n,) u32, "residual" (n,) (the solver's report, the
+/// failure's where a row failed) and "status" (n,) int8. Raises for the
+/// first failed row when `raise_errors`.
+pub(crate) fn named_rows<'py>(py: Python<'py>, rows: &Rows, raise_errors: bool) -> PyResult<Bound<'py, PyDict>> {
     let n = rows.len();
     let (mut its, mut res) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let status = each_row(py, rows.reports(), raise_errors, |r| {
@@ -65,22 +57,15 @@ pub(crate) fn split_rows<'py>(
         its.push(i);
         res.push(v);
     })?;
-    let mut blocks = Vec::with_capacity(sizes.len());
-    let mut offset = 0;
-    for &size in sizes {
-        let mut v = Vec::with_capacity(n * size);
-        for i in 0..n {
-            v.extend_from_slice(&rows.row(i)[offset..offset + size]);
-        }
-        blocks.push(array2(py, v, size)?);
-        offset += size;
+    let out = PyDict::new(py);
+    for (k, field) in rows.fields().iter().enumerate() {
+        let shape: Vec<usize> = std::iter::once(n).chain(field.shape.iter().copied()).collect();
+        out.set_item(field.name, PyArray1::from_vec(py, rows.column(k)).reshape(shape)?)?;
     }
-    Ok((
-        blocks,
-        PyArray1::from_vec(py, its),
-        PyArray1::from_vec(py, res),
-        PyArray1::from_vec(py, status),
-    ))
+    out.set_item("iterations", PyArray1::from_vec(py, its))?;
+    out.set_item("residual", PyArray1::from_vec(py, res))?;
+    out.set_item("status", PyArray1::from_vec(py, status))?;
+    Ok(out)
 }
 
 pub(crate) type Array1<'py> = Bound<'py, PyArray1<f64>>;
@@ -153,10 +138,19 @@ pub(crate) fn poses_with_lengths<'a>(
     Ok((q, l))
 }
 
-/// A batch's rows as one (n, width) array.
-pub(crate) fn one_block<'py>(py: Python<'py>, rows: &Rows, raise_errors: bool) -> PyResult<Array2<'py>> {
-    let (mut blocks, ..) = split_rows(py, rows, &[rows.width()], raise_errors)?;
-    blocks
-        .pop()
-        .ok_or_else(|| PyRuntimeError::new_err("a batch of one block"))
+/// `v` as an array of `shape` (row-major).
+pub(crate) fn array_nd<'py>(
+    py: Python<'py>,
+    v: Vec<f64>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+    PyArray1::from_vec(py, v).reshape(shape)
+}
+
+/// External wrenches (k, 6) as vectors.
+pub(crate) fn wrench_rows(a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector6<f64>>> {
+    Ok(rows6(a, "wrench")?
+        .iter()
+        .map(|w| Vector6::from_column_slice(w))
+        .collect())
 }

@@ -7,12 +7,15 @@
 //! lives here.
 
 mod arrays;
+mod build;
 mod catenary;
-mod dynamics;
 mod errors;
 mod model;
+mod modes;
 mod options;
 mod pose;
+mod scratch;
+mod simulate;
 mod tracker;
 
 use pyo3::prelude::*;
@@ -34,17 +37,16 @@ fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(catenary::catenary_shape, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_ends, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_profile, m)?)?;
-    m.add_function(wrap_pyfunction!(dynamics::cable_modes, m)?)?;
-    m.add_function(wrap_pyfunction!(dynamics::modes_pose, m)?)?;
-    m.add_function(wrap_pyfunction!(dynamics::modes, m)?)?;
-    m.add_function(wrap_pyfunction!(dynamics::ik_loaded, m)?)?;
-    m.add_function(wrap_pyfunction!(dynamics::simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::cable_modes, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::modes_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::modes, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate_batch, m)?)?;
     m.add_class::<Model>()?;
-    m.add_class::<dynamics::ModesPose>()?;
-    m.add_class::<dynamics::ModesBatch>()?;
-    m.add_class::<dynamics::PyCableModes>()?;
-    m.add_class::<dynamics::Simulator>()?;
-    m.add_class::<dynamics::SimRecord>()?;
+    m.add_class::<modes::ModesPose>()?;
+    m.add_class::<modes::ModesBatch>()?;
+    m.add_class::<modes::PyCableModes>()?;
+    m.add_class::<simulate::Simulator>()?;
+    m.add_class::<simulate::SimRecord>()?;
     m.add_class::<tracker::Tracker>()?;
     m.add_class::<pose::IkPose>()?;
     m.add_class::<pose::FkPose>()?;

@@ -2,50 +2,34 @@
 //! kinematics, statics and feasibility calls.
 
 use fastcable_core::batch;
-use fastcable_core::{feasibility, fk, ik, Cable, CableSpec, Data, FkSolution, IkSolution, Manipulator, Pose};
-use nalgebra::Vector6;
+use fastcable_core::{feasibility, fk, ik, Manipulator, Pose};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::sync::Mutex;
 
-use crate::arrays::{
-    array2, one_block, per_cable, points3, poses_with_lengths, row_of, rows6, rows_m, slice, split_rows, Array1, Array2,
-};
+use crate::arrays::{array2, named_rows, poses_with_lengths, row_of, rows6, rows_m, slice, wrench_rows, Array2};
+use crate::build;
 use crate::errors::to_pyerr;
 use crate::options::{fk_options, kinematics_options, parse_model, solve_options};
+use crate::scratch::Scratch;
 
 /// A cable robot (immutable, safe to use from several threads).
 #[pyclass(frozen, module = "fastcable._core", name = "Model")]
 pub(crate) struct Model {
     pub(crate) inner: Manipulator,
     /// The scratch state of its single-pose calls.
-    scratch: Mutex<Scratch>,
+    pub(crate) scratch: Mutex<Scratch>,
     /// The robot under its weight alone with its copy without tension
     /// limits (the wrench margin's loads; empty if they could not be built,
     /// which each call then reports).
-    weight_only: Vec<(Manipulator, Manipulator)>,
-}
-
-/// One solve's scratch state and outputs.
-pub(crate) struct Scratch {
-    pub(crate) data: Data,
-    pub(crate) ik: IkSolution,
-    pub(crate) fk: FkSolution,
-}
-
-impl Scratch {
-    fn new(model: &Manipulator) -> Self {
-        Self {
-            data: Data::new(model),
-            ik: IkSolution::new(model),
-            fk: FkSolution::new(model),
-        }
-    }
+    pub(crate) weight_only: Vec<(Manipulator, Manipulator)>,
 }
 
 impl Model {
-    fn wrap(inner: Manipulator) -> Self {
+    /// The model of `inner`, with its scratch state and its weight-only loads.
+    pub(crate) fn wrap(inner: Manipulator) -> Self {
         let scratch = Mutex::new(Scratch::new(&inner));
         let weight_only = feasibility::loads(&inner, &[]).unwrap_or_default();
         Self {
@@ -63,14 +47,6 @@ impl Model {
             Err(_) => f(&mut Scratch::new(&self.inner)),
         }
     }
-}
-
-/// External wrenches (k, 6) as vectors.
-pub(crate) fn wrench_rows(a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector6<f64>>> {
-    Ok(rows6(a, "wrench")?
-        .iter()
-        .map(|w| Vector6::from_column_slice(w))
-        .collect())
 }
 
 #[pymethods]
@@ -100,45 +76,24 @@ impl Model {
         inertia: Option<Vec<f64>>,
         damping: Vec<f64>,
     ) -> PyResult<Self> {
-        let m = anchors.as_array().shape()[0];
-        let b = points3(&anchors, "anchors", m)?;
-        let a = points3(&attachments, "attachments", m)?;
-        for (v, name) in [
-            (&ea, "ea"),
-            (&w, "w"),
-            (&tension_min, "tension_min"),
-            (&tension_max, "tension_max"),
-            (&pulley_radius, "pulley_radius"),
-            (&damping, "damping"),
-        ] {
-            per_cable(v, name, m)?;
-        }
-        let home: [f64; 6] = home
-            .as_slice()
-            .try_into()
-            .map_err(|_| PyValueError::new_err(format!("home must have 6 values, got {}", home.len())))?;
-        let cables = (0..m)
-            .map(|i| {
-                CableSpec::new(b[i], a[i], Cable { ea: ea[i], w: w[i] })
-                    .with_limits(tension_min[i], tension_max[i])
-                    .with_pulley(pulley_radius[i])
-                    .with_damping(damping[i])
-            })
-            .collect();
-        let inertia = inertia
-            .map(|v| {
-                <[f64; 9]>::try_from(v.as_slice())
-                    .map(|a| nalgebra::Matrix3::from_row_slice(&a))
-                    .map_err(|_| PyValueError::new_err(format!("inertia must have 9 values, got {}", v.len())))
-            })
-            .transpose()?;
-        let inner = Manipulator::new(cables, mass, gravity, home)
-            .and_then(|m| m.with_ground(ground))
-            .and_then(|m| match inertia {
-                Some(i) => m.with_inertia(i),
-                None => Ok(m),
-            })
-            .map_err(|e| to_pyerr(py, &e, None))?;
+        let inner = build::manipulator(
+            &anchors,
+            &attachments,
+            build::PerCable {
+                ea,
+                w,
+                tension_min,
+                tension_max,
+                pulley_radius,
+                damping,
+            },
+            mass,
+            gravity,
+            &home,
+            ground,
+            inertia,
+        )
+        .map_err(|e| e.into_pyerr(py))?;
         Ok(Self::wrap(inner))
     }
 
@@ -176,11 +131,10 @@ impl Model {
         array2(py, v.collect(), 3)
     }
 
-    /// IK of poses (n, 6). Returns (lengths, H, V_A, span, height, chord,
-    /// active, exit_points, wrap_angles, iterations, residual, status), each
-    /// (n, m), exit_points (n, 3m), or (n,).
+    /// IK of poses (n, 6): the fields of `batch::ik_fields` by name, each
+    /// (n, *shape), with iterations, residual and status (n,).
     #[pyo3(signature = (poses, cable, *, tolerance, max_iterations, raise_errors, distribution = "min_norm"))]
-    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
         py: Python<'py>,
@@ -190,34 +144,13 @@ impl Model {
         max_iterations: u32,
         raise_errors: bool,
         distribution: &str,
-    ) -> PyResult<(
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Bound<'py, PyArray1<u32>>,
-        Array1<'py>,
-        Bound<'py, PyArray1<i8>>,
-    )> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let q = rows6(&poses, "poses")?;
         let opts = kinematics_options(tolerance, max_iterations, distribution)?;
         let model = &self.inner;
-        let m = model.n_cables();
         let rows = py.detach(|| batch::ik_batch(model, kind, q, &opts));
-        let sizes = [m, m, m, m, m, m, m, 3 * m, m];
-        let (blocks, its, res, status) = split_rows(py, &rows, &sizes, raise_errors)?;
-        let [lengths, hh, va, span, height, chord, active, exits, wraps]: [Array2<'py>; 9] = blocks
-            .try_into()
-            .map_err(|_| PyRuntimeError::new_err("IK rows have nine blocks"))?;
-        Ok((
-            lengths, hh, va, span, height, chord, active, exits, wraps, its, res, status,
-        ))
+        named_rows(py, &rows, raise_errors)
     }
 
     /// IK of one pose (6,) on the model's scratch state: the values of a
@@ -287,11 +220,10 @@ impl Model {
 
     /// FK of length sets (n, m) from guesses (0, 6), (1, 6) or (n, 6).
     /// `sequence` warm-starts each row from the previous one (serial) and
-    /// takes at most one guess, for its first row.
-    /// Returns (poses, H, V_A, exit_points (n, 3m), wrap_angles, iterations,
-    /// residual, status).
+    /// takes at most one guess, for its first row. The fields of
+    /// `batch::fk_fields` by name, with iterations, residual and status.
     #[pyo3(signature = (lengths, cable, guesses, *, sequence, tolerance, max_iterations, raise_errors))]
-    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)]
     fn fk<'py>(
         &self,
         py: Python<'py>,
@@ -302,16 +234,7 @@ impl Model {
         tolerance: f64,
         max_iterations: u32,
         raise_errors: bool,
-    ) -> PyResult<(
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Array2<'py>,
-        Bound<'py, PyArray1<u32>>,
-        Array1<'py>,
-        Bound<'py, PyArray1<i8>>,
-    )> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let model = &self.inner;
         let m = model.n_cables();
@@ -340,19 +263,15 @@ impl Model {
                 }
             })
             .map_err(|e| to_pyerr(py, &e, None))?;
-        let (blocks, its, res, status) = split_rows(py, &rows, &[6, m, m, 3 * m, m], raise_errors)?;
-        let [poses, hh, va, exits, wraps]: [Array2<'py>; 5] = blocks
-            .try_into()
-            .map_err(|_| PyRuntimeError::new_err("FK rows have five blocks"))?;
-        Ok((poses, hh, va, exits, wraps, its, res, status))
+        named_rows(py, &rows, raise_errors)
     }
 
-    /// Wrench-feasibility margins (n,) (N) of poses (n, 6) under each of
-    /// the external wrenches (k, 6) (k = 0: the weight alone), the index of
-    /// the wrench that sets each (n,), and the status codes: raises for the
-    /// first failed row when `raise_errors`, else NaN.
+    /// Wrench-feasibility margins of poses (n, 6) under each of the external
+    /// wrenches (k, 6) (k = 0: the weight alone): "margin" (n,) (N), "worst"
+    /// (n,) (the index of the wrench that sets it) and the status codes;
+    /// raises for the first failed row when `raise_errors`, else NaN.
     #[pyo3(signature = (poses, cable, wrenches, *, tolerance, max_iterations, raise_errors))]
-    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)]
     fn wrench_margin<'py>(
         &self,
         py: Python<'py>,
@@ -362,7 +281,7 @@ impl Model {
         tolerance: f64,
         max_iterations: u32,
         raise_errors: bool,
-    ) -> PyResult<(Array1<'py>, Array1<'py>, Bound<'py, PyArray1<i8>>)> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let q = rows6(&poses, "poses")?;
         let loads = wrench_rows(&wrenches)?;
@@ -371,11 +290,46 @@ impl Model {
         let rows = py
             .detach(|| batch::wrench_margin_batch(model, kind, q, &loads, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        let (blocks, _, _, status) = split_rows(py, &rows, &[1, 1], raise_errors)?;
-        let [margin, worst]: [Array2<'py>; 2] = blocks
-            .try_into()
-            .map_err(|_| PyRuntimeError::new_err("margin rows have two blocks"))?;
-        Ok((margin.reshape([q.len()])?, worst.reshape([q.len()])?, status))
+        named_rows(py, &rows, raise_errors)
+    }
+
+    /// The unstrained lengths (n, m) that hold each of `poses` (n, 6) with the
+    /// same row of `wrenches` (n, 6) applied besides the weight. Raises for the
+    /// first failed row (`row` names it).
+    #[pyo3(signature = (poses, wrenches, cable, *, tolerance = 1e-12))]
+    fn ik_loaded<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray2<'py, f64>,
+        wrenches: PyReadonlyArray2<'py, f64>,
+        cable: &str,
+        tolerance: f64,
+    ) -> PyResult<Array2<'py>> {
+        let kind = parse_model(cable)?;
+        let q = rows6(&poses, "poses")?;
+        let w = rows6(&wrenches, "wrenches")?;
+        if q.len() != w.len() {
+            return Err(PyValueError::new_err(format!(
+                "wrenches must have one row per pose: {} rows for {} poses",
+                w.len(),
+                q.len()
+            )));
+        }
+        let opts = solve_options(tolerance)?;
+        let robot = &self.inner;
+        let m = robot.n_cables();
+        let out = py.detach(|| {
+            let mut out = Vec::with_capacity(q.len() * m);
+            for (i, (qi, wi)) in q.iter().zip(w).enumerate() {
+                match fastcable_core::ik::ik_loaded(robot, kind, qi, wi, &opts) {
+                    Ok(s) => out.extend_from_slice(&s.lengths),
+                    Err(e) => return Err((i, e)),
+                }
+            }
+            Ok(out)
+        });
+        let out = out.map_err(|(i, e)| to_pyerr(py, &e, Some(i)))?;
+        array2(py, out, m)
     }
 
     /// The wrench-feasibility margin (N) of one pose (6,) under `wrenches`
@@ -438,8 +392,8 @@ impl Model {
         PyArray1::from_slice(py, k.as_flattened()).reshape([6, 6])
     }
 
-    /// Stiffness matrices (n, 6, 6) flattened to (n, 36) at poses (n, 6) and
-    /// lengths (n, m); with `wrench`, the net wrenches (n, 6) instead. The
+    /// Stiffness matrices "stiffness" (n, 6, 6) at poses (n, 6) and lengths
+    /// (n, m); with `wrench`, the net wrenches "wrench" (n, 6) instead. The
     /// cables' solves close to `tolerance` of their chords; failed rows raise
     /// (row-numbered) or, without `raise_errors`, are NaN.
     #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true))]
@@ -453,7 +407,7 @@ impl Model {
         wrench: bool,
         tolerance: f64,
         raise_errors: bool,
-    ) -> PyResult<Array2<'py>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let model = &self.inner;
         let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
@@ -461,11 +415,11 @@ impl Model {
         let rows = py
             .detach(|| batch::stiffness_batch(model, kind, q, l, wrench, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        one_block(py, &rows, raise_errors)
+        named_rows(py, &rows, raise_errors)
     }
 
     /// Parameter Jacobians of equilibrium poses (n, 6) with their lengths
-    /// (n, m): (n, 6 (1 + 9 m)), each row d pose / d parameters row-major
+    /// (n, m): "matrix" (n, 6, 1 + 9 m), d pose / d parameters
     /// (fastcable_core::sensitivity's layout). Failed rows raise
     /// (row-numbered) or, without `raise_errors`, are NaN.
     #[pyo3(signature = (poses, lengths, cable, *, tolerance = 1e-12, raise_errors = true))]
@@ -477,7 +431,7 @@ impl Model {
         cable: &str,
         tolerance: f64,
         raise_errors: bool,
-    ) -> PyResult<Array2<'py>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let model = &self.inner;
         let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
@@ -485,6 +439,6 @@ impl Model {
         let rows = py
             .detach(|| batch::parameter_jacobian_batch(model, kind, q, l, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
-        one_block(py, &rows, raise_errors)
+        named_rows(py, &rows, raise_errors)
     }
 }

@@ -1,6 +1,7 @@
 //! The solvers' keyword options and model names, validated into the
 //! core's option structs.
 
+use fastcable_core::dynamics::ModeModel;
 use fastcable_core::{CableModel, Distribution, KinematicsOptions};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -61,4 +62,17 @@ pub(crate) fn solve_options(tolerance: f64) -> PyResult<KinematicsOptions> {
     let mut opts = kinematics_options(tolerance, KinematicsOptions::default().max_iterations, "min_norm")?;
     opts.cable.tolerance = tolerance;
     Ok(opts)
+}
+
+/// The model of the modes: "lumped", or a quasi-static "catenary" / "line".
+pub(crate) fn mode_model(name: &str) -> PyResult<ModeModel> {
+    if name == "lumped" {
+        Ok(ModeModel::Lumped)
+    } else {
+        parse_model(name).map(ModeModel::QuasiStatic).map_err(|_| {
+            PyValueError::new_err(format!(
+                "cable must be \"lumped\", \"catenary\" or \"line\", got {name:?}"
+            ))
+        })
+    }
 }

@@ -27,8 +27,7 @@
 
 mod arrow;
 mod cable;
-mod eigen;
-pub(crate) use eigen::Scratch as EigenScratch;
+pub(crate) mod eigen;
 mod krylov;
 mod lumped;
 mod modes;

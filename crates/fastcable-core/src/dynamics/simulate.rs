@@ -41,9 +41,9 @@ use crate::data::{Data, WarmStart};
 use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
-use crate::ik::validate_pose;
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
+use crate::pose::validate_pose;
 use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, rotation_vector, Pose};
 use crate::pulley;
 

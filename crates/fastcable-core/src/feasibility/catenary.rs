@@ -37,12 +37,13 @@ use crate::catenary::EndForces;
 use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::catenary_solve;
-use crate::ik::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates, IkSolution};
+use crate::ik::IkSolution;
 use crate::lp::{maximise_free, LpOutcome};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
+use crate::taut::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates};
 
 use super::{affine_unknowns, distance, line_margin};
 

@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, DVector, Vector6};
 use crate::margin_lp::Place;
 use crate::model::CableSpec;
 
-use super::tension::{onto_tension, tangent};
+use super::curve::{onto_tension, tangent};
 
 /// Each working-set cable's step as `beta + gamma s'` (s' the new margin):
 /// on its lower limit or on its upper; `None` for a free cable.

@@ -23,6 +23,7 @@
 //!   lengths (see [`catenary`]).
 
 mod catenary;
+mod curve;
 mod face;
 mod tension;
 
@@ -32,11 +33,12 @@ use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::line_geometry_into;
-use crate::ik::{ik_into, validate_pose, IkSolution};
+use crate::ik::{ik_into, IkSolution};
 use crate::lp::{maximise_free, LpOutcome};
 use crate::margin_lp::{max_margin, Limits, MarginOutcome};
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
+use crate::pose::validate_pose;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, signed_line_tensions, wrench_column};
 
@@ -134,14 +136,14 @@ pub fn wrench_margin(
             }
             let mut margin = f64::INFINITY;
             for (i, spec) in cables.iter().enumerate() {
-                let free_length = crate::ik::free_length_of(spec, out.forces[i], out.lengths[i])?;
+                let free_length = crate::taut::free_length(spec, out.forces[i], out.lengths[i])?;
                 let (low, high) = crate::catenary::tension_range(out.forces[i], free_length, spec.cable);
                 margin = margin.min(distance(low, high, spec.tension_min, spec.tension_max));
             }
             Ok(margin)
         }
         CableModel::Catenary => {
-            crate::ik::check_data(model, data)?;
+            crate::data::check_data(model, data)?;
             catenary::catenary_margin_redundant(model, q, data, opts, out)
         }
     }

@@ -18,14 +18,15 @@ pub use track::PoseHistory;
 use nalgebra::{Vector2, Vector3};
 
 use crate::catenary::EndForces;
+use crate::data::check_data;
 use crate::data::{Data, WarmStart};
 use crate::equilibrium::validate_lengths;
 use crate::error::{CableError, Result};
 use crate::force::{catenary_jacobian, catenary_map_total, catenary_solve, CableModel};
 use crate::geometry::{cable_geometry_into, line_geometry_into};
-use crate::ik::{check_data, validate_pose};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
+use crate::pose::validate_pose;
 use crate::pose::Pose;
 use crate::pulley;
 

@@ -3,20 +3,21 @@
 
 use nalgebra::{Matrix2, Matrix6, Matrix6x2, Vector2};
 
-use crate::catenary::{self, EndForces};
+use crate::catenary::EndForces;
 use crate::data::{Data, IkEval, IkScratch, IkState};
 use crate::error::{CableError, Result};
 use crate::force::{catenary_map_total, CableModel};
-use crate::geometry::{cable_geometry_into, line_geometry_into, CableGeometry};
+use crate::geometry::{line_geometry_into, CableGeometry};
 use crate::linalg::solve6;
 use crate::model::{CableSpec, Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
-use crate::pulley;
 use crate::statics::{least, required_wrench, signed_line_tensions, wrench_merit, wrench_ok};
 
-use super::{check_data, force_map, line_forces, validate_pose, write_solution, IkSolution};
-use crate::line as elastic_line;
+use super::{write_solution, IkSolution};
+use crate::data::check_data;
+use crate::pose::validate_pose;
+use crate::taut::{above_ground, straight_start};
 
 fn evaluate_ik(
     model: &Manipulator,
@@ -329,79 +330,4 @@ fn finish(model: &Manipulator, s: &IkScratch, iterations: u32, out: &mut IkSolut
         out,
     )?;
     above_ground(model, &s.geometry, out)
-}
-
-/// The catenary Newton's start from the line model's tensions in
-/// `s.signed` at the line view `s.geometry`: the tensions raised to `floor`
-/// (N), the straight cables' forces and unstrained lengths in `s.state`, the
-/// catenary's geometry (to the pulleys' entry points, where there are) and
-/// force maps.
-pub(crate) fn straight_start(model: &Manipulator, q: &Pose, s: &mut IkScratch, floor: f64) {
-    for t in &mut s.signed {
-        *t = t.max(floor);
-    }
-    line_forces(&s.geometry, &s.signed, &mut s.state.forces);
-    for ((l, g), (t, c)) in s
-        .state
-        .lengths
-        .iter_mut()
-        .zip(&s.geometry)
-        .zip(s.signed.iter().zip(model.cables()))
-    {
-        *l = elastic_line::line_unstrained_length(g.chord + g.wrap_length, *t, c.cable.ea);
-    }
-    if model.has_pulleys() {
-        // The catenary closes on the pulleys' entry points (augmented maps).
-        cable_geometry_into(model, q, &mut s.geometry);
-    }
-    for (map, g) in s.maps.iter_mut().zip(&s.geometry) {
-        *map = force_map(g);
-    }
-}
-
-/// Accepts a catenary equilibrium only if no cable sags to the ground and
-/// every cable's tensions lie within its limits. Near the edge of the
-/// wrench-feasible set the statics ask for ever longer and deeper loops
-/// (H -> 0, l0 -> infinity), which in the real installation lie on the
-/// ground and hold nothing: those poses need a slack cable.
-pub(crate) fn above_ground(model: &Manipulator, geometry: &[CableGeometry], s: &IkSolution) -> Result<()> {
-    clear_of_ground(model, geometry, s)?;
-    for (i, (f, spec)) in s.forces.iter().zip(model.cables()).enumerate() {
-        if spec.has_limits() {
-            let (lowest, highest) = catenary::tension_range(*f, free_length(spec, *f, s.lengths[i])?, spec.cable);
-            let slack = 1e-9 * highest;
-            if lowest < spec.tension_min - slack || highest > spec.tension_max + slack {
-                return Err(CableError::SlackCable {
-                    cable: i,
-                    tension: lowest,
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Accepts a catenary equilibrium only if no cable sags to the ground (the
-/// first check of [`above_ground`], without the tension limits).
-pub(crate) fn clear_of_ground(model: &Manipulator, geometry: &[CableGeometry], s: &IkSolution) -> Result<()> {
-    for (i, ((f, g), spec)) in s.forces.iter().zip(geometry).zip(model.cables()).enumerate() {
-        let low = g.platform_point.z + catenary::lowest_point_below_a(*f, spec.cable);
-        if low < model.ground() {
-            return Err(CableError::SlackCable { cable: i, tension: 0.0 });
-        }
-    }
-    Ok(())
-}
-
-/// A catenary cable's free length (from A to its exit point) for its total
-/// length `l0` and end forces `f`: `l0` itself without a pulley.
-///
-/// # Errors
-/// Those of [`pulley::free_length`].
-pub(crate) fn free_length(spec: &crate::model::CableSpec, f: EndForces, l0: f64) -> Result<f64> {
-    if spec.pulley_radius > 0.0 {
-        Ok(pulley::free_length(f, l0, spec.cable, spec.pulley_radius)?.0)
-    } else {
-        Ok(l0)
-    }
 }

@@ -14,7 +14,10 @@ use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{check_chords, check_tensions, required_wrench, signed_line_tensions, wrench_column};
 
-use super::{check_data, line_forces, validate_pose, write_solution, IkSolution};
+use super::{write_solution, IkSolution};
+use crate::data::check_data;
+use crate::geometry::line_forces;
+use crate::pose::validate_pose;
 
 /// IK with the straight elastic line model (eqs. 13-17 and 21), into `out`.
 ///

@@ -10,17 +10,14 @@ mod catenary;
 mod line;
 mod redundant;
 
-pub(crate) use catenary::free_length as free_length_of;
 pub use catenary::ik_catenary;
-pub(crate) use catenary::{clear_of_ground, straight_start};
 pub use line::ik_line;
-pub(crate) use redundant::{compliance_inverse, end_tension_rates, map_residual, tension_rates};
 
-use nalgebra::{Matrix6x2, Vector3, Vector6};
+use nalgebra::Vector3;
 
 use crate::catenary::EndForces;
 use crate::data::Data;
-use crate::error::{finite, CableError, Result};
+use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::CableGeometry;
 use crate::model::Manipulator;
@@ -78,36 +75,6 @@ impl IkSolution {
     #[must_use]
     pub fn tension(&self) -> Vec<f64> {
         self.forces.iter().map(|f| f.horizontal.hypot(f.vertical_a)).collect()
-    }
-}
-
-/// Checks a pose: finite and bounded.
-pub(crate) fn validate_pose(q: &Pose, name: &'static str) -> Result<()> {
-    for v in q {
-        finite(name, *v)?;
-        // 1000 km or a million radians: no robot's pose, and beyond them
-        // lengths and angles lose their precision.
-        if v.abs() > 1e6 {
-            return Err(CableError::InvalidInput {
-                name,
-                value: *v,
-                reason: "must be within +-1e6 (m or rad)",
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Refuses scratch state sized for another model.
-pub(crate) fn check_data(model: &Manipulator, data: &Data) -> Result<()> {
-    if data.n_cables() == model.n_cables() {
-        Ok(())
-    } else {
-        Err(CableError::InvalidInput {
-            name: "data",
-            value: data.n_cables() as f64,
-            reason: "scratch state sized for another model",
-        })
     }
 }
 
@@ -177,28 +144,6 @@ pub(crate) fn write_solution(
     out.iterations = iterations;
     out.residual = residual;
     Ok(())
-}
-
-/// The end forces of straight cables of tensions `t` on `geometry`.
-pub(crate) fn line_forces(geometry: &[CableGeometry], t: &[f64], out: &mut [EndForces]) {
-    for ((f, g), &t) in out.iter_mut().zip(geometry).zip(t) {
-        *f = EndForces {
-            horizontal: t * (g.span / g.chord),
-            vertical_a: t * (g.height / g.chord),
-        };
-    }
-}
-
-/// The 6x2 map from a cable's (H, V_A) to its wrench on the platform.
-pub(crate) fn force_map(g: &CableGeometry) -> Matrix6x2<f64> {
-    let e = g.direction;
-    let z = Vector3::z();
-    let me = g.lever.cross(&e);
-    let mz = g.lever.cross(&z);
-    Matrix6x2::from_columns(&[
-        Vector6::new(e.x, e.y, e.z, me.x, me.y, me.z),
-        Vector6::new(z.x, z.y, z.z, mz.x, mz.y, mz.z),
-    ])
 }
 
 /// IK with either cable model, into `out`, with the scratch state `data`.

@@ -27,70 +27,22 @@
 //! vanishes: the cables close, and the KKT conditions hold exactly, with the
 //! active set carried from step to step and checked at the end.
 
-use nalgebra::{Matrix2, Matrix6x2, Vector2, Vector6};
+use nalgebra::{Matrix6x2, Vector2, Vector6};
 
 use crate::catenary::{self, EndForces, Evaluation};
 use crate::data::{Data, IkScratch};
 use crate::distribution::{self, Distribution};
 use crate::error::{CableError, Result};
-use crate::force::{catenary_cold_start, catenary_map_free, catenary_map_total, catenary_solve, CableModel};
+use crate::force::{catenary_cold_start, catenary_map_total, catenary_solve, CableModel};
 use crate::geometry::{cable_geometry_into, line_geometry_into};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
 
-use super::catenary::{above_ground, straight_start};
 use super::line::line_seed;
 use super::{write_solution, IkSolution};
-
-/// The inverse of a cable's compliance d(L, h)/d(H, V_A); `None` where singular.
-pub(crate) fn compliance_inverse(ev: &Evaluation) -> Option<Matrix2<f64>> {
-    let [[a, b], [c, d]] = ev.compliance;
-    Matrix2::new(a, b, c, d).try_inverse()
-}
-
-/// The derivative of a cable's end forces along its curve, dF/dl0 (N/m):
-/// from C dF + g dl0 = 0 at fixed end points.
-fn force_rate(ev: &Evaluation) -> Option<Vector2<f64>> {
-    compliance_inverse(ev).map(|ci| -(ci * Vector2::new(ev.d_length[0], ev.d_length[1])))
-}
-
-/// The tensions at a cable's two ends, T_A and T_B, and their rates along
-/// its curve; `free` is its free length and `dfree` that length's rate (1
-/// without a pulley: the whole length is free).
-pub(crate) fn end_tension_rates(f: EndForces, rate: Vector2<f64>, free: f64, dfree: f64, w: f64) -> [(f64, f64); 2] {
-    let (hf, va) = (f.horizontal, f.vertical_a);
-    let vb = va + w * free;
-    let ta = catenary::norm2(hf, va);
-    let tb = catenary::norm2(hf, vb);
-    let dta = (hf * rate.x + va * rate.y) / ta;
-    let dtb = (hf * rate.x + vb * (rate.y + w * dfree)) / tb;
-    [(ta, dta), (tb, dtb)]
-}
-
-/// The lowest and highest tension of a cable and their rates along its
-/// curve (arguments as [`end_tension_rates`]).
-pub(crate) fn tension_rates(
-    f: EndForces,
-    rate: Vector2<f64>,
-    free: f64,
-    dfree: f64,
-    w: f64,
-) -> ((f64, f64), (f64, f64)) {
-    let [(ta, dta), (tb, dtb)] = end_tension_rates(f, rate, free, dfree, w);
-    let (hf, va) = (f.horizontal, f.vertical_a);
-    let vb = va + w * free;
-    let low = if va >= 0.0 {
-        (ta, dta)
-    } else if vb <= 0.0 {
-        (tb, dtb)
-    } else {
-        (hf, rate.x)
-    };
-    let high = if ta >= tb { (ta, dta) } else { (tb, dtb) };
-    (low, high)
-}
+use crate::taut::{above_ground, compliance_inverse, force_rate, map_residual, straight_start, tension_rates};
 
 /// The objective phi of one cable and its first derivative along the curve.
 fn objective_rates(distribution: Distribution, f: EndForces, rate: Vector2<f64>, mid: f64) -> (f64, f64) {
@@ -331,19 +283,6 @@ fn sqp(
             };
         }
     }
-}
-
-/// A cable's end-point map at forces `f` and length `l0`, its closure
-/// residual on geometry `g` (m), and its free length with that length's
-/// derivatives in (H, V_A, l0).
-pub(crate) fn map_residual(
-    spec: &crate::model::CableSpec,
-    g: &crate::geometry::CableGeometry,
-    f: EndForces,
-    l0: f64,
-) -> (Evaluation, Vector2<f64>, (f64, [f64; 3])) {
-    let (ev, free, rates) = catenary_map_free(spec, f, l0);
-    (ev, Vector2::new(ev.span - g.span, ev.height - g.height), (free, rates))
 }
 
 /// One cable's part of an SQP step, in the scaled form of the distribution
