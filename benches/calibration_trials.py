@@ -29,7 +29,8 @@ import time
 
 import fastcable as fc
 import numpy as np
-from fastcable.calibration import calibrate, polynomial_from_measurements
+from fastcable.calibration import calibrate
+from fastcable.paper.compensation import polynomial_from_measurements
 from fastcable.uncertainty import UNCERTAINTY, synthetic_measurements
 
 NOISE_M = 1e-4

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import fastcable as fc
 import numpy as np
-from fastcable.plots import plot_tensions_along
+from fastcable.paper.plots import plot_tensions_along
 
 OUT = Path(__file__).parent / "figures"
 
@@ -48,7 +48,7 @@ def fast_workspace() -> Path:
 
 def fast500_sensitivity() -> Path:
     """The full-scale FAST's first-order sensitivity and its Monte Carlo."""
-    from fastcable.sensitivity_report import write_sensitivity_report
+    from fastcable.paper.sensitivity_report import write_sensitivity_report
 
     with tempfile.TemporaryDirectory() as tmp:
         report = write_sensitivity_report(fc.load_model("fast-500m"), tmp, name="fast-500m")

@@ -4,8 +4,10 @@ a test that failed on the behaviour it replaces."""
 from __future__ import annotations
 
 import typing
+from pathlib import Path
 
 import fastcable as fc
+import fastcable.paper
 import numpy as np
 import pytest
 
@@ -124,7 +126,7 @@ def test_end_tensions_take_on_error_and_hold_tensions_only() -> None:
 def test_both_fits_name_their_bounds_alike() -> None:
     import inspect
 
-    for fit in (fc.fit_ga, fc.fit_least_squares):
+    for fit in (fastcable.paper.fit_ga, fastcable.paper.fit_least_squares):
         params = inspect.signature(fit).parameters
         assert "max_iterations" in params and "rtol" in params, fit.__name__
         assert "maxiter" not in params and "tol" not in params, fit.__name__
@@ -148,7 +150,7 @@ def test_the_report_extras_are_optional_and_named_when_missing(
     assert fc.fast_model().ik(CENTRE).lengths.shape == (6,)
     if missing == "rich":
         with pytest.raises(ImportError, match="rich"):
-            fc.run_study(quick=True, progress=True)
+            fastcable.paper.run_study(quick=True, progress=True)
 
 
 def test_the_library_imports_and_solves_without_the_report_extras() -> None:
@@ -164,6 +166,47 @@ def test_the_library_imports_and_solves_without_the_report_extras() -> None:
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
+
+
+def test_the_library_does_not_import_the_papers_study() -> None:
+    """`import fastcable` and every library module leave `fastcable.paper`
+    unloaded: the study stands on the library, never the other way round."""
+    import pkgutil
+    import subprocess
+    import sys
+
+    library = sorted(
+        m.name
+        for m in pkgutil.iter_modules(fc.__path__, "fastcable.")
+        if m.name not in ("fastcable.paper", "fastcable.__main__", "fastcable.cli")
+    )
+    assert "fastcable.manipulator" in library and "fastcable.uncertainty" in library
+    code = (
+        "import sys, importlib\n"
+        f"for name in {library!r}:\n"
+        "    importlib.import_module(name)\n"
+        "from fastcable import cli\n"
+        "loaded = sorted(m for m in sys.modules if m.startswith('fastcable.paper'))\n"
+        "assert not loaded, loaded\n"
+        "cli.main(['ik', '0', '0', '8.4', '0', '0', '0'])\n"
+        "loaded = sorted(m for m in sys.modules if m.startswith('fastcable.paper'))\n"
+        "assert not loaded, loaded\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    # and the study's modules import the library's public modules (besides
+    # the package's argument checks and optional-dependency guard), never
+    # its core or another module's private helpers
+    shared = ("fastcable._arrays", "fastcable._extras")
+    for path in (Path(fc.__file__).parent / "paper").glob("*.py"):
+        for line in path.read_text(encoding="utf-8").splitlines():
+            stripped = line.strip()
+            if stripped.startswith(("from fastcable", "import fastcable")):
+                module = stripped.split()[1]
+                assert module in shared or not any(
+                    part.startswith("_") for part in module.split(".")
+                ), f"{path.name}: {stripped}"
+                assert " _" not in stripped.split(" import ", 1)[-1], f"{path.name}: {stripped}"
 
 
 def test_a_robot_pickles_as_its_configuration() -> None:

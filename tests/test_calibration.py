@@ -9,7 +9,8 @@ from __future__ import annotations
 import fastcable as fc
 import numpy as np
 import pytest
-from fastcable.calibration import calibrate, general_config
+from fastcable.calibration import calibrate
+from fastcable.parameters import general_config
 
 NOISE_M = 1e-4
 
@@ -156,7 +157,7 @@ def test_side_by_side_with_the_papers_polynomial_fitted_to_the_same_data() -> No
     """The same measurements, two ways to command a target: the calibrated exact
     model (its catenary IK, less the identified offsets) against the paper's
     polynomial fitted to them on the nominal line model; the truth's FK judges."""
-    from fastcable.calibration import polynomial_from_measurements
+    from fastcable.paper.compensation import polynomial_from_measurements
 
     nom, truth, offsets, lengths, measured, rng = synthetic(2, anchor_sd=0.0)
     cal = calibrate(nom, lengths, measured[:, :3], ["w", "ea", "length_offsets"])
@@ -244,7 +245,7 @@ def test_every_parameter_at_once_over_100_trials(full: bool) -> None:
     of those the data determine, are standard normal in units of the reported
     standard deviations; held-out poses land at the noise level; and the paper's
     polynomial fitted to the same measurements leaves far more."""
-    from fastcable.calibration import polynomial_from_measurements
+    from fastcable.paper.compensation import polynomial_from_measurements
     from fastcable.uncertainty import UNCERTAINTY, synthetic_measurements
 
     nom = fc.fast_model()

@@ -511,8 +511,8 @@ def test_feed_forward_takes_the_lag_away_at_speed() -> None:
     # The circle at 100 times the paper's speed on quasi-static catenaries:
     # the line model's command misses by its modeling error, the static one
     # by the platform's inertia, and the feed-forward of it takes most away.
-    from fastcable.tracking import track
-    from fastcable.trajectories import circle_trajectory
+    from fastcable.paper.tracking import track
+    from fastcable.paper.trajectories import circle_trajectory
 
     robot = fc.fast_model()
     runs = {
@@ -541,7 +541,7 @@ def test_a_batch_of_runs_is_the_runs_one_by_one() -> None:
     # Gusts of three sizes and a heavier platform, in one parallel batch:
     # each run is the single simulation of the same inputs, bit for bit.
     from fastcable.dynamics import simulate, simulate_batch
-    from fastcable.tracking import gust_wrench
+    from fastcable.paper.tracking import gust_wrench
 
     robot = fc.fast_model()
     t = np.arange(0.0, 3.0, 0.02)

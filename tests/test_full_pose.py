@@ -7,7 +7,7 @@ from __future__ import annotations
 import fastcable as fc
 import numpy as np
 import pytest
-from fastcable.compensation import (
+from fastcable.paper.compensation import (
     QUADRATIC_TERMS,
     Polynomial,
     Quadratic,

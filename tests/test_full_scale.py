@@ -13,8 +13,8 @@ import fastcable as fc
 import numpy as np
 import pytest
 from fastcable import cli
-from fastcable.compensation import commanded_lengths, pose_errors
-from fastcable.trajectories import workspace_trajectories
+from fastcable.paper.compensation import commanded_lengths, pose_errors
+from fastcable.paper.trajectories import workspace_trajectories
 from fastcable.workspace import workspace_from_config
 
 

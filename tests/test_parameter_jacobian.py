@@ -7,7 +7,7 @@ from __future__ import annotations
 import fastcable as fc
 import numpy as np
 import pytest
-from fastcable.calibration import general_config
+from fastcable.parameters import general_config
 from fastcable.workspace import workspace_from_config
 
 

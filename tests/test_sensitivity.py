@@ -9,7 +9,7 @@ import json
 import fastcable as fc
 import numpy as np
 import pytest
-from fastcable.compensation import commanded_lengths, pose_errors
+from fastcable.paper.compensation import commanded_lengths, pose_errors
 from fastcable.uncertainty import UNCERTAINTY, monte_carlo, perturbed, sensitivity
 from reference import catenary_ik_square
 from scipy.spatial.transform import Rotation
@@ -108,7 +108,13 @@ def test_without_uncertainty_the_errors_are_the_commands_own() -> None:
     robot = fc.fast_model()
     q = fc.DEFAULT_WORKSPACE.sample(20, np.random.default_rng(2))
     poly = fc.compensation.PAPER
-    mc = monte_carlo(robot, q, samples=2, uncertainty={"w": 0.0}, polynomial=poly)
+    mc = monte_carlo(
+        robot,
+        q,
+        samples=2,
+        uncertainty={"w": 0.0},
+        commands={"compensated": commanded_lengths(robot, q, poly)},
+    )
     assert np.max(mc.position_mm["exact"]) < 1e-6
     want = np.linalg.norm(pose_errors(robot, q, commanded_lengths(robot, q, poly))[:, :3], axis=1)
     np.testing.assert_allclose(mc.position_mm["compensated"][0], want * 1e3, rtol=1e-6)

@@ -18,10 +18,11 @@ from pathlib import Path
 from typing import Any
 
 import fastcable as fc
+import fastcable.paper
 import numpy as np
 import pytest
 from fastcable import cli
-from fastcable.compensation import (
+from fastcable.paper.compensation import (
     COEFFICIENT_NAMES,
     PAPER,
     Polynomial,
@@ -30,8 +31,8 @@ from fastcable.compensation import (
     fit_ga,
     pose_errors,
 )
-from fastcable.study import STRATEGIES, StudyResult, run_study
-from fastcable.trajectories import (
+from fastcable.paper.study import STRATEGIES, StudyResult, run_study
+from fastcable.paper.trajectories import (
     arc_trajectory,
     circle_trajectory,
     line_trajectory,
@@ -114,7 +115,7 @@ def test_workspace_is_configurable(rng: np.random.Generator) -> None:
 # ---------------------------------------------------------------------------
 # trajectories
 # ---------------------------------------------------------------------------
-def _speeds(tr: fc.Trajectory) -> np.ndarray:
+def _speeds(tr: fastcable.paper.Trajectory) -> np.ndarray:
     return np.linalg.norm(np.diff(tr.poses[:, :3], axis=0), axis=1) / np.diff(tr.times)
 
 
@@ -420,7 +421,7 @@ def test_cli_solves_any_model(capsys: pytest.CaptureFixture[str], tmp_path: Path
     assert rc == 2 and "8 numbers" in err
     # a model file
     path = tmp_path / "fast.toml"
-    path.write_text((Path(fc.__file__).parent / "data" / "fast.toml").read_text())
+    path.write_text((Path(fc.__file__).parent / "data" / "models" / "fast-40m.toml").read_text())
     rc, out, _ = _run(capsys, "ik", "0", "0", "8.4", "0", "0", "0", "--config", str(path))
     assert rc == 0
     np.testing.assert_allclose(
@@ -449,10 +450,10 @@ def test_help_reads_and_exits_zero() -> None:
 
 def test_workspace_trajectories_are_the_papers_on_its_workspace() -> None:
     """Laid on the default workspace, the three trajectories are the paper's paths."""
-    from fastcable.trajectories import workspace_trajectories
+    from fastcable.paper.trajectories import workspace_trajectories
 
     mine = workspace_trajectories(fc.DEFAULT_WORKSPACE)
-    for name, paper in fc.paper_trajectories().items():
+    for name, paper in fastcable.paper.paper_trajectories().items():
         np.testing.assert_allclose(mine[name].poses, paper.poses, rtol=0, atol=1e-12)
         np.testing.assert_allclose(mine[name].times, paper.times, rtol=0, atol=1e-12)
 
@@ -474,7 +475,7 @@ def test_the_study_runs_on_the_eight_cable_robot(tmp_path: Path) -> None:
 def test_the_full_pose_fits_are_reported_against_eq29(study: StudyResult) -> None:
     """The study's section 4: the four corrections held out and along every
     trajectory; the full-pose objective repairs the orientation eq. 29 gives up."""
-    from fastcable.report import results_dict
+    from fastcable.paper.report import results_dict
 
     fp = study.full_pose
     assert fp is not None and set(fp.fits) == {

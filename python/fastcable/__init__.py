@@ -1,8 +1,10 @@
 """fastcable: kinematics and statics of cable-driven parallel robots with heavy, elastic cables.
 
 The exact elastic catenary runs in microseconds per pose (Rust core), so it
-can drive a large cable robot in real time; the straight-line model and the
-paper's compensation polynomial are here too, for comparison.
+can drive a large cable robot in real time; the straight-line model is here
+too, for comparison. The paper's study (its compensation polynomial, its
+trajectories and the report) is :mod:`fastcable.paper`, which this package
+does not import.
 
 >>> import fastcable as fc
 >>> robot = fc.fast_model()
@@ -32,15 +34,6 @@ from fastcable.cable import (
     line_unstrained_length,
 )
 from fastcable.calibration import Calibration, calibrate
-from fastcable.compensation import (
-    PAPER,
-    Fit,
-    Polynomial,
-    commanded_lengths,
-    fit_ga,
-    fit_least_squares,
-    pose_errors,
-)
 from fastcable.dynamics import CableModes, Modes, Simulation, TensionViolation, cable_modes
 from fastcable.manipulator import (
     FkResult,
@@ -53,20 +46,11 @@ from fastcable.manipulator import (
     load_model,
     models,
 )
-from fastcable.study import StudyConfig, StudyResult, run_study
-from fastcable.trajectories import (
-    Trajectory,
-    arc_trajectory,
-    circle_trajectory,
-    line_trajectory,
-    paper_trajectories,
-)
 from fastcable.uncertainty import MonteCarlo, Sensitivity, monte_carlo, sensitivity
 from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
     "DEFAULT_WORKSPACE",
-    "PAPER",
     "STATUS",
     "CableModes",
     "Calibration",
@@ -74,27 +58,21 @@ __all__ = [
     "CatenarySolution",
     "ConvergenceError",
     "EndTensions",
-    "Fit",
     "FkResult",
     "IkResult",
     "Manipulator",
     "Modes",
     "MonteCarlo",
     "ParameterJacobian",
-    "Polynomial",
     "Sensitivity",
     "Simulation",
     "SingularConfigurationError",
     "SlackCableError",
-    "StudyConfig",
-    "StudyResult",
     "TensionViolation",
     "Tracker",
-    "Trajectory",
     "Workspace",
     "WrenchFeasibility",
     "__version__",
-    "arc_trajectory",
     "cable_modes",
     "calibrate",
     "catenary_end_tensions",
@@ -103,20 +81,12 @@ __all__ = [
     "catenary_shape",
     "catenary_solve",
     "catenary_stretched_length",
-    "circle_trajectory",
-    "commanded_lengths",
     "fast_model",
-    "fit_ga",
-    "fit_least_squares",
     "line_tension",
-    "line_trajectory",
     "line_unstrained_length",
     "load_model",
     "models",
     "monte_carlo",
-    "paper_trajectories",
-    "pose_errors",
     "reach",
-    "run_study",
     "sensitivity",
 ]

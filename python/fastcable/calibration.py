@@ -44,15 +44,20 @@ import numpy.typing as npt
 from scipy.optimize import least_squares  # type: ignore[import-untyped]
 
 from fastcable._arrays import CableName, as_float_array, invalid
-from fastcable.compensation import COEFFICIENT_NAMES, Polynomial
 from fastcable.manipulator import Manipulator
+from fastcable.parameters import (
+    general_config,
+    orientation_rate,
+    orientation_residual,
+    parameter_columns,
+    parameter_labels,
+    parameter_layout,
+)
 
 __all__ = [
     "PARAMETERS",
     "Calibration",
     "calibrate",
-    "general_config",
-    "polynomial_from_measurements",
 ]
 
 Float = npt.NDArray[np.float64]
@@ -72,51 +77,6 @@ PARAMETERS = {
     "attachments": "m",
     "length_offsets": "m",
 }
-
-
-def general_config(
-    robot: Manipulator,
-    *,
-    mass: float | None = None,
-    w: Float | None = None,
-    ea: Float | None = None,
-    anchors: Float | None = None,
-    attachments: Float | None = None,
-) -> dict[str, Any]:
-    """``robot``'s configuration in the general schema (one table per cable),
-    with any of its parameters replaced."""
-    m = robot.n_cables
-    w_ = robot.w if w is None else np.broadcast_to(w, (m,))
-    ea_ = robot.ea if ea is None else np.broadcast_to(ea, (m,))
-    b = robot.towers if anchors is None else anchors
-    a = robot.attachments if attachments is None else attachments
-    cables: list[dict[str, Any]] = []
-    for i in range(m):
-        c: dict[str, Any] = {
-            "anchor_m": [float(v) for v in b[i]],
-            "attachment_m": [float(v) for v in a[i]],
-            "ea_n": float(ea_[i]),
-            "weight_n_per_m": float(w_[i]),
-        }
-        if robot.tension_min[i] > 0.0:
-            c["tension_min_n"] = float(robot.tension_min[i])
-        if np.isfinite(robot.tension_max[i]):
-            c["tension_max_n"] = float(robot.tension_max[i])
-        if robot.pulley_radius[i] > 0.0:
-            c["pulley"] = {"radius_m": float(robot.pulley_radius[i])}
-        cables.append(c)
-    cfg: dict[str, Any] = {
-        "platform": {"mass_kg": float(robot.mass if mass is None else mass)},
-        "environment": {"gravity_m_per_s2": float(robot.gravity)},
-        "solver": {"home_pose": [float(v) for v in robot.home]},
-        "cables": cables,
-    }
-    if np.isfinite(robot.ground):
-        cfg["environment"]["ground_z_m"] = float(robot.ground)
-    for key in ("model", "workspace"):
-        if key in robot.config:
-            cfg[key] = robot.config[key]
-    return cfg
 
 
 @dataclass(frozen=True)
@@ -169,42 +129,6 @@ class Calibration:
     unidentifiable: list[dict[str, float]]
     identifiable: dict[str, npt.NDArray[np.bool_]]
     iterations: int
-
-
-def _layout(robot: Manipulator, params: Sequence[str]) -> list[tuple[str, int, tuple[int, ...]]]:
-    m = robot.n_cables
-    shapes = {
-        "mass": (),
-        "w": (),
-        "ea": (),
-        "w_per_cable": (m,),
-        "ea_per_cable": (m,),
-        "anchors": (m, 3),
-        "attachments": (m, 3),
-        "length_offsets": (m,),
-    }
-    out = []
-    for a, b in (("w", "w_per_cable"), ("ea", "ea_per_cable")):
-        if a in params and b in params:
-            raise invalid("params", b, f"cannot be fitted together with {a!r}")
-    for p in params:
-        if p not in shapes:
-            raise invalid("params", p, f"must be among {sorted(shapes)}")
-        shape = shapes[p]
-        out.append((p, int(np.prod(shape)) if shape else 1, shape))
-    return out
-
-
-def _labels(layout: list[tuple[str, int, tuple[int, ...]]]) -> list[str]:
-    labels: list[str] = []
-    for name, _, shape in layout:
-        if not shape:
-            labels.append(name)
-        elif len(shape) == 1:
-            labels += [f"{name}[{i}]" for i in range(shape[0])]
-        else:
-            labels += [f"{name}[{i}].{c}" for i in range(shape[0]) for c in "xyz"]
-    return labels
 
 
 def calibrate(
@@ -290,8 +214,8 @@ def calibrate(
         if orientation_scale_m is None
         else float(orientation_scale_m)
     )
-    layout = _layout(robot, params)
-    labels = _labels(layout)
+    layout = parameter_layout(robot, params)
+    labels = parameter_labels(layout)
     k = len(labels)
     sigma_u = None if prior is None else _prior_in_units(layout, prior)
     guess = np.array(meas if full else np.hstack([meas, np.zeros((n, 3))]))
@@ -539,7 +463,7 @@ class _Problem:
         meas, wts = self.meas, self.wts
         r = [(q[:, :3] - meas[:, :3]) * wts[:, None]]
         if self.full:
-            r.append(_orientation_residual(q, meas) * self.scale * wts[:, None])
+            r.append(orientation_residual(q, meas) * self.scale * wts[:, None])
         out = np.concatenate(r, axis=1).ravel()
         # A failed FK row: a large, finite residual (the search backs off).
         return np.where(np.isfinite(out), out, 1e3)
@@ -558,107 +482,8 @@ class _Problem:
         rows = [dq[:, :3, :] * self.wts[:, None, None]]
         if self.full:
             rows.append(
-                np.einsum("nij,njk->nik", _orientation_rate(q, self.meas), dq[:, 3:, :])
+                np.einsum("nij,njk->nik", orientation_rate(q, self.meas), dq[:, 3:, :])
                 * (self.scale * self.wts)[:, None, None]
             )
         out = np.concatenate(rows, axis=1).reshape(-1, dq.shape[2])
         return np.where(np.isfinite(out), out, 0.0)
-
-
-def _orientation_residual(reached: Float, target: Float) -> Float:
-    """The rotation vector (n, 3) (rad) taking the target orientation to the reached one."""
-    from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
-
-    ra = Rotation.from_euler("ZYX", reached[:, 5:2:-1])
-    rb = Rotation.from_euler("ZYX", target[:, 5:2:-1])
-    out: Float = (rb.inv() * ra).as_rotvec()
-    return out
-
-
-def parameter_columns(
-    matrix: Float, layout: list[tuple[str, int, tuple[int, ...]]], model: Manipulator
-) -> Float:
-    """The columns of named parameters, (n, 6, k), from the core's parameter
-    Jacobian ``matrix`` (n, 6, 1 + 9 m) (:class:`fastcable.ParameterJacobian`'s
-    layout): d pose per unit of each scalar (kg, N/m, N, m). A global ``"w"``
-    or ``"ea"`` is one factor on every cable's value, so per unit of their
-    mean each cable's moves by its value over the mean."""
-    n = matrix.shape[0]
-    per = matrix[:, :, 1:].reshape(n, 6, model.n_cables, 9)
-    cols = []
-    for name, size, _ in layout:
-        if name == "mass":
-            cols.append(matrix[:, :, :1])
-        elif name in ("w", "ea"):
-            v = model.w if name == "w" else model.ea
-            block = per[:, :, :, 1 if name == "w" else 2] * (v / np.mean(v))
-            cols.append(block.sum(axis=2, keepdims=True))
-        elif name in ("w_per_cable", "ea_per_cable"):
-            cols.append(per[:, :, :, 1 if name == "w_per_cable" else 2])
-        elif name == "length_offsets":
-            cols.append(per[:, :, :, 0])
-        else:
-            block = per[:, :, :, 3:6] if name == "anchors" else per[:, :, :, 6:9]
-            cols.append(block.reshape(n, 6, size))
-    out: Float = np.concatenate(cols, axis=2)
-    return out
-
-
-def _orientation_rate(reached: Float, target: Float) -> Float:
-    """d(rotation vector of :func:`_orientation_residual`) / d(alpha, beta,
-    gamma) of the reached pose, (n, 3, 3), by central differences of its
-    closed form."""
-    h = 1e-7
-    out = np.empty((len(reached), 3, 3))
-    for k in range(3):
-        up, down = reached.copy(), reached.copy()
-        up[:, 3 + k] += h
-        down[:, 3 + k] -= h
-        out[:, :, k] = (_orientation_residual(up, target) - _orientation_residual(down, target)) / (
-            2 * h
-        )
-    return out
-
-
-def polynomial_from_measurements(
-    robot: Manipulator, lengths: npt.ArrayLike, measured_poses: npt.ArrayLike
-) -> Polynomial:
-    """The paper's alternative to calibration: its compensation polynomial (eq. 34)
-    fitted to the same measurements, by linear least squares.
-
-    A measured pose p_k was reached with lengths l_k, so a compensation that
-    commands ``IK_line(p_k) + dl0(p_k)`` for target p_k should command l_k:
-    the seven coefficients minimise ``sum |IK_line(p_k) + dl0(p_k) - l_k|^2``
-    over every cable of every measurement, with L, h and H of the nominal
-    line model at p_k (positions only: at the nominal FK orientation).
-
-    Parameters
-    ----------
-    robot : Manipulator
-        The nominal model (its line IK is the polynomial's base).
-    lengths : array_like, (n, m)
-        The commanded lengths (m).
-    measured_poses : array_like, (n, 6) or (n, 3)
-        Where the platform was measured (m, rad).
-
-    Returns
-    -------
-    Polynomial
-    """
-    l0 = as_float_array(lengths, "lengths")
-    meas = as_float_array(measured_poses, "measured_poses")
-    if meas.ndim != 2 or meas.shape[1] not in (3, 6) or l0.shape != (meas.shape[0], robot.n_cables):
-        raise invalid(
-            "measured_poses",
-            meas.shape,
-            f"must be (n, 3 or 6) beside lengths (n, {robot.n_cables})",
-        )
-    poses = meas
-    if meas.shape[1] == 3:
-        fk = robot.fk(l0, "catenary", on_error="mask")
-        poses = np.hstack([meas, np.nan_to_num(np.atleast_2d(fk.poses)[:, 3:])])
-    ik = robot.ik(poses, "line")
-    design = Polynomial.features(ik.span, ik.height, ik.H).reshape(-1, 7)
-    target = (l0 - ik.lengths).ravel()
-    coef, *_ = np.linalg.lstsq(design, target, rcond=None)
-    return Polynomial(**dict(zip(COEFFICIENT_NAMES, (float(c) for c in coef), strict=True)))

@@ -493,7 +493,8 @@ def _read_table(path: str, widths: tuple[int, ...]) -> Float:
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     import tomli_w
 
-    from fastcable.calibration import PARAMETERS, calibrate, general_config
+    from fastcable.calibration import PARAMETERS, calibrate
+    from fastcable.parameters import general_config
     from fastcable.uncertainty import UNCERTAINTY
 
     robot = _robot(args)
@@ -630,8 +631,8 @@ def _cmd_fk(robot: Manipulator, args: argparse.Namespace, stream: TextIO) -> int
 # ---------------------------------------------------------------------------
 def _cmd_reproduce(args: argparse.Namespace, argv: Sequence[str]) -> int:
     require("fastcable reproduce", "matplotlib", "rich")
-    from fastcable.report import write_report
-    from fastcable.study import STRATEGIES, run_study
+    from fastcable.paper.report import write_report
+    from fastcable.paper.study import STRATEGIES, run_study
 
     t0 = time.perf_counter()
     show = not args.quiet
@@ -727,7 +728,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import Progress, TextColumn, TimeElapsedColumn
 
-    from fastcable.sensitivity_report import write_sensitivity_report
+    from fastcable.paper.sensitivity_report import write_sensitivity_report
 
     if not 1 <= args.poses <= 100_000:
         raise _UsageError(f"--poses must be from 1 to 100000, got {args.poses}")
@@ -783,7 +784,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     require("fastcable simulate", "matplotlib")
-    from fastcable.tracking_report import write_tracking_report
+    from fastcable.paper.tracking_report import write_tracking_report
 
     if not (math.isfinite(args.speed_factor) and args.speed_factor > 0):
         raise _UsageError(f"--speed-factor must be > 0, got {args.speed_factor}")

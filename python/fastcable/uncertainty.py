@@ -13,7 +13,7 @@ offset). Two views of that error over a workspace:
 * :func:`monte_carlo`, the distribution: seeded samples of all parameters
   at once from independent normal distributions, the pose error of each
   sample's robot over the workspace, for the exact model's commands and for
-  the compensated line model's (line IK plus a compensation polynomial).
+  any other commands given (a compensated line model's, say).
 
 Parameters are those of :mod:`fastcable.calibration` (``"mass"``, ``"w"``,
 ``"ea"`` scaling every cable at once; ``"anchors"``, ``"attachments"`` per
@@ -31,16 +31,15 @@ import numpy as np
 import numpy.typing as npt
 
 from fastcable._arrays import CableName, as_float_array, invalid
-from fastcable.calibration import (
-    _labels,
-    _layout,
-    _orientation_rate,
-    _orientation_residual,
-    general_config,
-    parameter_columns,
-)
-from fastcable.compensation import Correction, commanded_lengths
 from fastcable.manipulator import Manipulator
+from fastcable.parameters import (
+    general_config,
+    orientation_rate,
+    orientation_residual,
+    parameter_columns,
+    parameter_labels,
+    parameter_layout,
+)
 from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
@@ -267,7 +266,7 @@ def _target_poses(poses: npt.ArrayLike) -> Float:
 
 def _pose_difference(reached: Float, target: Float) -> Float:
     """Position (m) and rotation vector (rad) of ``reached`` from ``target``, (n, 6)."""
-    out: Float = np.hstack([reached[:, :3] - target[:, :3], _orientation_residual(reached, target)])
+    out: Float = np.hstack([reached[:, :3] - target[:, :3], orientation_residual(reached, target)])
     return out
 
 
@@ -371,15 +370,15 @@ def sensitivity(
         For unknown parameters, bad poses or uncertainties.
     """
     q = _target_poses(poses)
-    layout = _layout(robot, params)
-    labels = _labels(layout)
+    layout = parameter_layout(robot, params)
+    labels = parameter_labels(layout)
     u = _uncertainty_of(robot, layout, UNCERTAINTY if uncertainty is None else uncertainty)
     lengths = robot.ik(q, cable).lengths
     # the nominal robot reaches the targets: its parameter Jacobian there,
     # the angles' rates turned into the rotation vector's
     dq = parameter_columns(robot.parameter_jacobian(q, lengths, cable).matrix, layout, robot)
     jac = np.concatenate(
-        [dq[:, :3, :], np.einsum("nij,njk->nik", _orientation_rate(q, q), dq[:, 3:, :])], axis=1
+        [dq[:, :3, :], np.einsum("nij,njk->nik", orientation_rate(q, q), dq[:, 3:, :])], axis=1
     )
     scaled = jac * u
     return Sensitivity(
@@ -402,8 +401,8 @@ class MonteCarlo:
         The standard uncertainties sampled (relative for mass, w and EA).
     poses : ndarray, (n, 6)
     position_mm, orientation_mrad : dict of str to ndarray, (samples, n)
-        Per command model (``"exact"``; ``"compensated"`` when a polynomial
-        was given), each sample's position (mm) and orientation (mrad) error
+        Per command model (``"exact"`` and the keys of ``commands``), each
+        sample's position (mm) and orientation (mrad) error
         at each pose; NaN where FK failed.
     failed : dict of str to int
         FK failures per command model.
@@ -439,7 +438,7 @@ def monte_carlo(
     samples: int = 200,
     seed: int = 0,
     uncertainty: Mapping[str, float] | None = None,
-    polynomial: Correction | None = None,
+    commands: Mapping[str, npt.ArrayLike] | None = None,
 ) -> MonteCarlo:
     """Pose errors of ``samples`` robots drawn around ``robot``, at ``poses``.
 
@@ -448,8 +447,9 @@ def monte_carlo(
     EA a relative change of every cable together, each anchor and
     attachment coordinate and each length offset on its own), then takes the
     sample's catenary FK (one batched call, from the targets) of the
-    commands of the nominal model: its exact catenary IK, and where
-    ``polynomial`` is given the compensated line model's too.
+    commands of the nominal model: its exact catenary IK, and beside it any
+    other commands given (the lengths another model of the nominal robot
+    commands for the same targets).
 
     Parameters
     ----------
@@ -463,9 +463,12 @@ def monte_carlo(
         Seed of the draws.
     uncertainty : mapping of str to float, optional
         Standard deviations by parameter name (default :data:`UNCERTAINTY`).
-    polynomial : Polynomial, optional
-        The line model's compensation, e.g. fitted by
-        :func:`fastcable.compensation.fit_least_squares`.
+    commands : mapping of str to array_like (n, m), optional
+        More command sets by name, each the unstrained lengths (m) commanded
+        for ``poses``: e.g. ``{"compensated": lengths}`` from a line model
+        with a compensation polynomial
+        (:func:`fastcable.paper.compensation.commanded_lengths`). The name
+        ``"exact"`` is taken.
 
     Returns
     -------
@@ -480,16 +483,17 @@ def monte_carlo(
     if not (isinstance(samples, int) and samples >= 1):
         raise invalid("samples", samples, "must be an integer >= 1")
     table = _checked_table(uncertainty)
-    commands = {"exact": robot.ik(q, "catenary").lengths}
-    if polynomial is not None:
-        commands["compensated"] = commanded_lengths(robot, q, polynomial)
+    sets = {
+        "exact": robot.ik(q, "catenary").lengths,
+        **_checked_commands(commands, len(q), robot.n_cables),
+    }
     rng = np.random.default_rng(seed)
-    pos = {k: np.empty((samples, len(q))) for k in commands}
-    ori = {k: np.empty((samples, len(q))) for k in commands}
-    failed = dict.fromkeys(commands, 0)
+    pos = {k: np.empty((samples, len(q))) for k in sets}
+    ori = {k: np.empty((samples, len(q))) for k in sets}
+    failed = dict.fromkeys(sets, 0)
     for s in range(samples):
         model, offsets = perturbed(robot, draw_changes(robot, rng, table))
-        for key, lengths in commands.items():
+        for key, lengths in sets.items():
             fk = model.fk(lengths + offsets, "catenary", guess=q, on_error="mask")
             d = _pose_difference(np.atleast_2d(fk.poses), q)
             pos[key][s] = np.linalg.norm(d[:, :3], axis=1) * 1e3
@@ -498,3 +502,19 @@ def monte_carlo(
     return MonteCarlo(
         uncertainty=table, poses=q, position_mm=pos, orientation_mrad=ori, failed=failed
     )
+
+
+def _checked_commands(
+    commands: Mapping[str, npt.ArrayLike] | None, n: int, m: int
+) -> dict[str, Float]:
+    """``commands`` as (n, m) float arrays by name; ``ValueError`` naming
+    ``commands`` for a bad name or shape."""
+    out: dict[str, Float] = {}
+    for name, lengths in (commands or {}).items():
+        if not isinstance(name, str) or name == "exact":
+            raise invalid("commands", name, 'must be named by strings other than "exact"')
+        arr = as_float_array(lengths, f"commands[{name!r}]")
+        if arr.shape != (n, m):
+            raise invalid(f"commands[{name!r}]", arr.shape, f"must be ({n}, {m}): lengths per pose")
+        out[name] = arr
+    return out

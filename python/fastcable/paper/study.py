@@ -3,11 +3,11 @@
 :func:`run_study` samples the workspace (a fit set and a held-out validation
 set), measures the line model's modeling error (eq. 28), evaluates the
 paper's printed compensation polynomial (eq. 35), fits the polynomial two
-ways (the paper's evolutionary search, :func:`~fastcable.compensation.fit_ga`,
-and Gauss-Newton, :func:`~fastcable.compensation.fit_least_squares`), and
+ways (the paper's evolutionary search, :func:`~fastcable.paper.compensation.fit_ga`,
+and Gauss-Newton, :func:`~fastcable.paper.compensation.fit_least_squares`), and
 runs the three trajectories for five strategies: the line model alone, the
 paper's coefficients, the two fits, and the exact catenary IK. It writes no
-files; :mod:`fastcable.report` turns its :class:`StudyResult` into a report.
+files; :mod:`fastcable.paper.report` turns its :class:`StudyResult` into a report.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ import numpy as np
 import numpy.typing as npt
 
 from fastcable._extras import require
-from fastcable.compensation import (
+from fastcable.manipulator import Manipulator, fast_model
+from fastcable.paper.compensation import (
     PAPER,
     Correction,
     CorrectionName,
@@ -36,8 +37,7 @@ from fastcable.compensation import (
     fit_least_squares,
     pose_errors,
 )
-from fastcable.manipulator import Manipulator, fast_model
-from fastcable.trajectories import Trajectory, paper_trajectories, workspace_trajectories
+from fastcable.paper.trajectories import Trajectory, paper_trajectories, workspace_trajectories
 from fastcable.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [

@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fastcable._errors import ConvergenceError
+from fastcable import ConvergenceError
 from fastcable.dynamics import ModeCable
-from fastcable.tracking import COMMANDS, Tracking, track
-from fastcable.trajectories import Trajectory, paper_trajectories, workspace_trajectories
+from fastcable.paper.tracking import COMMANDS, Tracking, track
+from fastcable.paper.trajectories import Trajectory, paper_trajectories, workspace_trajectories
 from fastcable.workspace import workspace_from_config
 
 if TYPE_CHECKING:
@@ -35,7 +35,7 @@ class TrackingReport:
     Attributes
     ----------
     runs : dict
-        The :class:`~fastcable.tracking.Tracking` of each command.
+        The :class:`~fastcable.paper.tracking.Tracking` of each command.
     report, results : Path
         ``report.md`` and ``results.json``.
     figures : dict
@@ -75,7 +75,7 @@ def write_tracking_report(
     """Run the three commands along ``trajectory`` and write the report into ``out``.
 
     ``gust`` (N) is a (1 - cos) force on the platform over the middle fifth
-    of the run. See :func:`fastcable.tracking.track` for the rest.
+    of the run. See :func:`fastcable.paper.tracking.track` for the rest.
     """
     import matplotlib
 

@@ -40,6 +40,7 @@ from scipy.optimize import (  # type: ignore[import-untyped]
 )
 from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 
+from fastcable._arrays import as_float_array, invalid
 from fastcable.manipulator import Manipulator
 
 __all__ = [
@@ -56,6 +57,7 @@ __all__ = [
     "fit_ga",
     "fit_least_squares",
     "orientation_error",
+    "polynomial_from_measurements",
     "pose_errors",
 ]
 
@@ -82,7 +84,7 @@ class Polynomial:
 
     Examples
     --------
-    >>> from fastcable.compensation import PAPER
+    >>> from fastcable.paper.compensation import PAPER
     >>> dl0 = PAPER(19.5686, 9.6, 709.88)   # one cable, metres
     """
 
@@ -767,3 +769,47 @@ def fit_least_squares(
             "correction": correction,
         },
     )
+
+
+def polynomial_from_measurements(
+    robot: Manipulator, lengths: npt.ArrayLike, measured_poses: npt.ArrayLike
+) -> Polynomial:
+    """The paper's alternative to calibration: its compensation polynomial (eq. 34)
+    fitted to the same measurements, by linear least squares.
+
+    A measured pose p_k was reached with lengths l_k, so a compensation that
+    commands ``IK_line(p_k) + dl0(p_k)`` for target p_k should command l_k:
+    the seven coefficients minimise ``sum |IK_line(p_k) + dl0(p_k) - l_k|^2``
+    over every cable of every measurement, with L, h and H of the nominal
+    line model at p_k (positions only: at the nominal FK orientation).
+
+    Parameters
+    ----------
+    robot : Manipulator
+        The nominal model (its line IK is the polynomial's base).
+    lengths : array_like, (n, m)
+        The commanded lengths (m).
+    measured_poses : array_like, (n, 6) or (n, 3)
+        Where the platform was measured (m, rad).
+
+    Returns
+    -------
+    Polynomial
+    """
+    l0 = as_float_array(lengths, "lengths")
+    meas = as_float_array(measured_poses, "measured_poses")
+    if meas.ndim != 2 or meas.shape[1] not in (3, 6) or l0.shape != (meas.shape[0], robot.n_cables):
+        raise invalid(
+            "measured_poses",
+            meas.shape,
+            f"must be (n, 3 or 6) beside lengths (n, {robot.n_cables})",
+        )
+    poses = meas
+    if meas.shape[1] == 3:
+        fk = robot.fk(l0, "catenary", on_error="mask")
+        poses = np.hstack([meas, np.nan_to_num(np.atleast_2d(fk.poses)[:, 3:])])
+    ik = robot.ik(poses, "line")
+    design = Polynomial.features(ik.span, ik.height, ik.H).reshape(-1, 7)
+    target = (l0 - ik.lengths).ravel()
+    coef, *_ = np.linalg.lstsq(design, target, rcond=None)
+    return Polynomial(**dict(zip(COEFFICIENT_NAMES, (float(c) for c in coef), strict=True)))

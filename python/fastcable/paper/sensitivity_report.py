@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fastcable._core import __version__
+from fastcable import __version__
 from fastcable._extras import require
-from fastcable.compensation import fit_least_squares
 from fastcable.manipulator import Manipulator
+from fastcable.paper.compensation import commanded_lengths, fit_least_squares
 from fastcable.uncertainty import (
     PARAMETERS,
     UNCERTAINTY,
@@ -104,7 +104,12 @@ def write_sensitivity_report(
     fit = fit_least_squares(kin, workspace.sample(poses, rng))
     say(f"Monte Carlo ({samples} samples of {poses} poses)")
     mc = monte_carlo(
-        kin, q, samples=samples, seed=seed, uncertainty=table, polynomial=fit.polynomial
+        kin,
+        q,
+        samples=samples,
+        seed=seed,
+        uncertainty=table,
+        commands={"compensated": commanded_lengths(kin, q, fit.polynomial)},
     )
     say("figure")
     figure = _figure(out_dir, name, sens, mc)

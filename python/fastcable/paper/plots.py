@@ -1,6 +1,6 @@
 """The study's figures (matplotlib, Agg backend): PNG files a person can read at a glance.
 
-Each function draws one figure from a :class:`~fastcable.study.StudyResult`,
+Each function draws one figure from a :class:`~fastcable.paper.study.StudyResult`,
 saves it to ``path`` and returns the path. Every axis carries its unit;
 log axes clip values below a stated floor and say so in the legend.
 """
@@ -25,10 +25,10 @@ from matplotlib.ticker import MaxNLocator
 
 from fastcable._arrays import Distribution
 from fastcable.cable import catenary_profile
-from fastcable.compensation import PAPER_RMS_MM
 from fastcable.manipulator import Manipulator
-from fastcable.study import STRATEGIES, STRATEGY_LABELS, StudyResult
-from fastcable.trajectories import PAPER_MEASURED_RMS_MM
+from fastcable.paper.compensation import PAPER_RMS_MM
+from fastcable.paper.study import STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.paper.trajectories import PAPER_MEASURED_RMS_MM
 from fastcable.workspace import DEFAULT_WORKSPACE
 
 __all__ = [
@@ -262,7 +262,7 @@ def plot_convergence(result: StudyResult, path: Path) -> Path:
 
 def _line_fit_errors(result: StudyResult) -> Float:
     """Line-model position error vectors on the fit set (mm), (n, 3)."""
-    from fastcable.compensation import commanded_lengths, pose_errors
+    from fastcable.paper.compensation import commanded_lengths, pose_errors
 
     q = result.fit_poses
     e = pose_errors(result.robot, q, commanded_lengths(result.robot, q, None))

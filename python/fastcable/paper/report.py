@@ -1,4 +1,4 @@
-"""Turn a :class:`~fastcable.study.StudyResult` into ``report.md``, ``results.json`` and PNGs.
+"""Turn a :class:`~fastcable.paper.study.StudyResult` into ``report.md``, ``results.json`` and PNGs.
 
 ``results.json`` holds at least these keys (the contract of ``fastcable
 reproduce``; more are added beside them):
@@ -29,12 +29,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 
-from fastcable._core import __version__
+from fastcable import __version__
 from fastcable._extras import require
-from fastcable.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
 from fastcable.manipulator import Manipulator, fast_model
-from fastcable.study import FULL_POSE_LABELS, STRATEGIES, STRATEGY_LABELS, StudyResult
-from fastcable.trajectories import PAPER_MEASURED_RMS_MM
+from fastcable.paper.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
+from fastcable.paper.study import FULL_POSE_LABELS, STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.paper.trajectories import PAPER_MEASURED_RMS_MM
 
 __all__ = ["ReportFiles", "check_targets", "results_dict", "write_report"]
 
@@ -677,7 +677,7 @@ def write_report(
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     require("the report's figures", "matplotlib")
-    from fastcable.plots import save_all  # matplotlib is imported only when drawing
+    from fastcable.paper.plots import save_all  # matplotlib is imported only when drawing
 
     figs = save_all(result, out_dir, on_figure=on_figure)
     result.timings["figures"] = time.perf_counter() - t0

@@ -26,11 +26,10 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import numpy.typing as npt
 
-from fastcable import _core
 from fastcable._arrays import invalid
 from fastcable.dynamics import ModeCable, Simulation
 from fastcable.manipulator import euler_rates_to_rotation
-from fastcable.trajectories import Trajectory
+from fastcable.paper.trajectories import Trajectory
 
 if TYPE_CHECKING:
     from fastcable.manipulator import Manipulator
@@ -198,12 +197,7 @@ def track(
     plan = robot.without_limits() if robot.has_limits and robot.n_cables == 6 else robot
     if command == "feedforward":
         inertial = _inertial_wrench(robot, times, poses)
-        lengths = np.array(
-            [
-                _core.ik_loaded(plan._core, q, w, "catenary")
-                for q, w in zip(poses, inertial, strict=True)
-            ]
-        )
+        lengths = plan.loaded_lengths(poses, inertial, "catenary")
     else:
         lengths = np.atleast_2d(plan.ik(poses, "line" if command == "line" else "catenary").lengths)
     span = float(times[-1] - times[0])
