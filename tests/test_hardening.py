@@ -1489,7 +1489,7 @@ def test_catenary_and_error_rows_independent_of_thread_count(tmp_path):
 # ---------------------------------------------------------------------------
 # Configuration files (beyond test_manipulator.py's cases)
 # ---------------------------------------------------------------------------
-FAST_TOML = (Path(fc.__file__).parent / "data" / "fast.toml").read_text()
+FAST_TOML = (Path(fc.__file__).parent / "data" / "models" / "fast-40m.toml").read_text()
 GEOMETRY_TOML = """
 [geometry]
 towers = [[20.0, 0.0, 18.0], [10.0, 17.320508, 18.0], [-10.0, 17.320508, 18.0],

@@ -8,6 +8,8 @@ towers plus two at 90 and 270 degrees) with limits that bind.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import fastcable as fc
 import numpy as np
 import pytest
@@ -245,7 +247,10 @@ def test_catenary_fk_of_eight_cables_is_an_equilibrium() -> None:
 
 
 def test_model_files_and_names() -> None:
-    assert fc.models()[0] == "fast-40m" and "cogiro" in fc.models()
+    # every shipped model is a file of data/models, FAST 40 m among them
+    files = sorted(p.stem for p in (Path(fc.__file__).parent / "data" / "models").glob("*.toml"))
+    assert fc.models() == files and {"fast-40m", "fast-500m", "cogiro"} <= set(files)
+    assert not list((Path(fc.__file__).parent / "data").glob("*.toml"))
     np.testing.assert_array_equal(fc.load_model("fast-40m").towers, fc.fast_model().towers)
     cogiro = fc.load_model("cogiro")
     assert cogiro.n_cables == 8 and cogiro.attachments.shape == (8, 3)

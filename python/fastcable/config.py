@@ -1,6 +1,6 @@
 """Manipulator configuration: dicts and TOML files, checked field by field.
 
-A configuration has the sections of ``data/fast.toml`` (the embedded FAST
+A configuration has the sections of ``data/models/fast-40m.toml`` (the FAST
 similarity model, the paper's Table 1). Its cables are laid out in one of
 three ways:
 
@@ -420,33 +420,31 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"{p}: not valid TOML: {exc}") from None
 
 
-def fast_config() -> dict[str, Any]:
-    """The embedded FAST similarity model (a fresh copy)."""
-    text = resources.files("fastcable").joinpath("data/fast.toml").read_text(encoding="utf-8")
-    return tomllib.loads(text)
-
-
-#: The name of the embedded FAST model among the shipped ones.
+#: The name of the FAST 40 m similarity model among the shipped ones.
 FAST_MODEL = "fast-40m"
 
 
 def model_names() -> list[str]:
-    """The names of the shipped models: ``fast-40m`` and ``data/models/*.toml``."""
+    """The names of the shipped models, the files of ``data/models``."""
     shipped = resources.files("fastcable").joinpath("data/models")
-    names = [p.name.removesuffix(".toml") for p in shipped.iterdir() if p.name.endswith(".toml")]
-    return [FAST_MODEL, *sorted(names)]
+    return sorted(
+        p.name.removesuffix(".toml") for p in shipped.iterdir() if p.name.endswith(".toml")
+    )
 
 
 def model_config(name: str) -> tuple[dict[str, Any], str]:
     """A shipped model's configuration (a fresh copy) and its source name."""
-    if name == FAST_MODEL:
-        return fast_config(), "data/fast.toml"
     known = model_names()
     if not isinstance(name, str) or name not in known:
         raise ValueError(f"unknown model {name!r} (shipped: {', '.join(known)})")
     path = f"data/models/{name}.toml"
     text = resources.files("fastcable").joinpath(path).read_text(encoding="utf-8")
     return tomllib.loads(text), path
+
+
+def fast_config() -> dict[str, Any]:
+    """The FAST 40 m similarity model's configuration (a fresh copy)."""
+    return model_config(FAST_MODEL)[0]
 
 
 def resolve(raw: Mapping[str, Any], source: str = "config") -> ResolvedConfig:
