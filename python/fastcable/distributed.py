@@ -2,11 +2,11 @@
 
 Each function takes a Dask array of rows, chunked along the rows, and
 returns a result of Dask arrays with the fields, shapes and dtypes of the
-in-process batch (:class:`~fastcable.IkResult`, :class:`~fastcable.FkResult`,
-:class:`~fastcable.WrenchFeasibility`, :class:`~fastcable.Modes`). Nothing is
+in-process batch (:class:`IkResult`, :class:`FkResult`,
+:class:`WrenchFeasibility`, :class:`Modes`). Nothing is
 solved until it is computed; then every block of rows is one task on a
 worker, which calls the robot's own batch method on it (the robot travels
-as its configuration, :meth:`Manipulator.__reduce__ <fastcable.Manipulator>`),
+as its configuration, :meth:`Manipulator.__reduce__`),
 and the result's fields are split from that one solve. Rows are independent
 and a batch's answer does not depend on how it is split, so the computed
 fields are bit for bit those of the in-process batch.
@@ -19,8 +19,8 @@ This module needs the ``distributed`` extra (``pip install
 >>> import fastcable as fc
 >>> import fastcable.distributed as fcd
 >>> robot = fc.fast_model()
->>> poses = da.from_array(np.tile(robot.home, (1000, 1)), chunks=(250, 6))  # doctest: +SKIP
->>> lengths = fcd.ik(robot, poses).lengths.compute()  # doctest: +SKIP
+>>> poses = da.from_array(np.tile(robot.home, (1000, 1)), chunks=(250, 6))
+>>> lengths = fcd.ik(robot, poses).lengths.compute()
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import importlib
 import operator
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any, ClassVar, Final, TypeVar
+from typing import Any, ClassVar, Final, Generic, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -65,40 +65,30 @@ BLOCK_ROWS: Final[int] = 10_000
 DaskArray = Any
 
 
-class _DaskResult:
-    """The fields of an in-process result as Dask arrays, and their computation."""
+_T = TypeVar("_T")
+
+
+class _DaskResult(Generic[_T]):
+    """The fields of an in-process result ``_T`` as Dask arrays, and their computation."""
 
     #: The in-process result class whose fields these are.
     result: ClassVar[type[Any]]
 
-    def compute(self, **kwargs: Any) -> Any:
-        """Every field computed in one ``dask.compute`` call: the in-process result.
-
-        Each block of rows is solved once for all the fields. ``kwargs`` go to
-        ``dask.compute`` (e.g. ``scheduler=``); with a ``distributed.Client``
-        active, its cluster computes them.
-
-        Raises
-        ------
-        ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
-            With ``on_error="raise"``, the error of a failed row, its ``.row``
-            (and the message's row) counted over the whole array; where several
-            rows fail, the one reported is that of the first block to fail,
-            not necessarily the first row.
-        """
+    def _compute(self, **kwargs: Any) -> _T:
         names = [f.name for f in fields(self)]  # type: ignore[arg-type]
         values = dask.compute(*(getattr(self, name) for name in names), **kwargs)
-        return self.result(**dict(zip(names, values, strict=True)))
+        answer: _T = self.result(**dict(zip(names, values, strict=True)))
+        return answer
 
 
 @dataclass(frozen=True)
-class DaskIkResult(_DaskResult):
-    """:class:`~fastcable.IkResult` of n poses as Dask arrays (n rows, chunked as the poses).
+class DaskIkResult(_DaskResult[IkResult]):
+    """:class:`IkResult` of n poses as Dask arrays (n rows, chunked as the poses).
 
     Attributes
     ----------
     lengths, H, V_A, span, height, chord, active, wrap_angles : dask.array.Array, (n, m)
-        As :class:`~fastcable.IkResult` (m, N, m, m, m, -, rad).
+        As :class:`IkResult` (m, N, m, m, m, -, rad).
     exit_points : dask.array.Array, (n, m, 3)
         Where each cable leaves its anchor towards the platform (m).
     iterations : dask.array.Array of uint32, (n,)
@@ -125,9 +115,21 @@ class DaskIkResult(_DaskResult):
     status: DaskArray
 
     def compute(self, **kwargs: Any) -> IkResult:
-        """Every field in one ``dask.compute`` call (see :meth:`DaskIkResult.compute`)."""
-        result: IkResult = super().compute(**kwargs)
-        return result
+        """Every field computed in one ``dask.compute`` call: the in-process :class:`IkResult`.
+
+        Each block of rows is solved once for all the fields. ``kwargs`` go to
+        ``dask.compute`` (e.g. ``scheduler=``); with a ``distributed.Client``
+        active, its cluster computes them.
+
+        Raises
+        ------
+        ValueError, SlackCableError, SingularConfigurationError, ConvergenceError
+            With ``on_error="raise"``, the error of a failed row, its ``.row``
+            (and the message's row) counted over the whole array; where several
+            rows fail, the one reported is that of the first block to fail,
+            not necessarily the first failing row.
+        """
+        return self._compute(**kwargs)
 
     @property
     def tension(self) -> DaskArray:
@@ -141,8 +143,8 @@ class DaskIkResult(_DaskResult):
 
 
 @dataclass(frozen=True)
-class DaskFkResult(_DaskResult):
-    """:class:`~fastcable.FkResult` of n length sets as Dask arrays.
+class DaskFkResult(_DaskResult[FkResult]):
+    """:class:`FkResult` of n length sets as Dask arrays.
 
     Attributes
     ----------
@@ -172,9 +174,9 @@ class DaskFkResult(_DaskResult):
     status: DaskArray
 
     def compute(self, **kwargs: Any) -> FkResult:
-        """Every field in one ``dask.compute`` call (see :meth:`DaskIkResult.compute`)."""
-        result: FkResult = super().compute(**kwargs)
-        return result
+        """Every field in one ``dask.compute`` call: the in-process :class:`FkResult`
+        (as :meth:`DaskIkResult.compute`)."""
+        return self._compute(**kwargs)
 
     @property
     def converged(self) -> DaskArray:
@@ -185,8 +187,8 @@ class DaskFkResult(_DaskResult):
 
 
 @dataclass(frozen=True)
-class DaskWrenchFeasibility(_DaskResult):
-    """:class:`~fastcable.WrenchFeasibility` of n poses as Dask arrays, each (n,).
+class DaskWrenchFeasibility(_DaskResult[WrenchFeasibility]):
+    """:class:`WrenchFeasibility` of n poses as Dask arrays, each (n,).
 
     Attributes
     ----------
@@ -209,17 +211,17 @@ class DaskWrenchFeasibility(_DaskResult):
     worst: DaskArray
 
     def compute(self, **kwargs: Any) -> WrenchFeasibility:
-        """Every field in one ``dask.compute`` call (see :meth:`DaskIkResult.compute`)."""
-        result: WrenchFeasibility = super().compute(**kwargs)
-        return result
+        """Every field in one ``dask.compute`` call: the in-process :class:`WrenchFeasibility`
+        (as :meth:`DaskIkResult.compute`)."""
+        return self._compute(**kwargs)
 
 
 @dataclass(frozen=True)
-class DaskModes(_DaskResult):
-    """:class:`~fastcable.Modes` at n poses as Dask arrays (k modes per pose).
+class DaskModes(_DaskResult[Modes]):
+    """:class:`Modes` at n poses as Dask arrays (k modes per pose).
 
     The batch's fields: a batch has no ``nodes`` or ``node_shapes`` (the
-    computed :class:`~fastcable.Modes` has them ``None``).
+    computed :class:`Modes` has them ``None``).
 
     Attributes
     ----------
@@ -253,9 +255,9 @@ class DaskModes(_DaskResult):
     status: DaskArray
 
     def compute(self, **kwargs: Any) -> Modes:
-        """Every field in one ``dask.compute`` call (see :meth:`DaskIkResult.compute`)."""
-        result: Modes = super().compute(**kwargs)
-        return result
+        """Every field in one ``dask.compute`` call: the in-process :class:`Modes`
+        (as :meth:`DaskIkResult.compute`)."""
+        return self._compute(**kwargs)
 
 
 def ik(
@@ -264,7 +266,7 @@ def ik(
     cable: CableName = "catenary",
     **options: Any,
 ) -> DaskIkResult:
-    """Inverse kinematics of n poses on Dask: :meth:`Manipulator.ik <fastcable.Manipulator.ik>` per block.
+    """Inverse kinematics of n poses on Dask: :meth:`Manipulator.ik` per block.
 
     Parameters
     ----------
@@ -278,7 +280,7 @@ def ik(
         Cable model.
     **options
         ``on_error``, ``tolerance``, ``max_iterations``, ``distribution``: as
-        for :meth:`Manipulator.ik <fastcable.Manipulator.ik>`, checked here.
+        for :meth:`Manipulator.ik`, checked here.
         With ``on_error="raise"`` (the default) a failed row raises when the
         result is computed (see :meth:`DaskIkResult.compute`); with
         ``"mask"`` failed rows get NaN and their ``status``.
@@ -286,7 +288,7 @@ def ik(
     Returns
     -------
     DaskIkResult
-        Lazy; ``.compute()`` gives the :class:`~fastcable.IkResult` that
+        Lazy; ``.compute()`` gives the :class:`IkResult` that
         ``robot.ik`` gives for the same poses, bit for bit.
 
     Raises
@@ -305,7 +307,7 @@ def fk(
     guess: npt.ArrayLike | DaskArray | None = None,
     **options: Any,
 ) -> DaskFkResult:
-    """Forward kinematics of n length sets on Dask: :meth:`Manipulator.fk <fastcable.Manipulator.fk>` per block.
+    """Forward kinematics of n length sets on Dask: :meth:`Manipulator.fk` per block.
 
     Parameters
     ----------
@@ -318,17 +320,17 @@ def fk(
         Cable model.
     guess : array_like or dask.array.Array, (6,) or (n, 6), optional
         Starting poses: one for every row, or one per row (split as
-        ``lengths`` is). Default: as for :meth:`Manipulator.fk <fastcable.Manipulator.fk>`.
+        ``lengths`` is). Default: as for :meth:`Manipulator.fk`.
     **options
         ``on_error``, ``tolerance``, ``max_iterations``: as for
-        :meth:`Manipulator.fk <fastcable.Manipulator.fk>`. ``sequence=True``
+        :meth:`Manipulator.fk`. ``sequence=True``
         (each row from the previous row's answer) is serial across the rows
         and is refused.
 
     Returns
     -------
     DaskFkResult
-        Lazy; ``.compute()`` gives ``robot.fk``'s :class:`~fastcable.FkResult`, bit for bit.
+        Lazy; ``.compute()`` gives ``robot.fk``'s :class:`FkResult`, bit for bit.
 
     Raises
     ------
@@ -361,7 +363,7 @@ def wrench_feasible(
     cable: CableName = "catenary",
     **options: Any,
 ) -> DaskWrenchFeasibility:
-    """Wrench feasibility of n poses on Dask: :meth:`Manipulator.wrench_feasible <fastcable.Manipulator.wrench_feasible>` per block.
+    """Wrench feasibility of n poses on Dask: :meth:`Manipulator.wrench_feasible` per block.
 
     Parameters
     ----------
@@ -375,13 +377,13 @@ def wrench_feasible(
     **options
         ``wrench`` ((6,) or (k, 6), every pose holds each of them),
         ``on_error``, ``tolerance``, ``max_iterations``: as for
-        :meth:`Manipulator.wrench_feasible <fastcable.Manipulator.wrench_feasible>`.
+        :meth:`Manipulator.wrench_feasible`.
 
     Returns
     -------
     DaskWrenchFeasibility
         Lazy; ``.compute()`` gives ``robot.wrench_feasible``'s
-        :class:`~fastcable.WrenchFeasibility`, bit for bit.
+        :class:`WrenchFeasibility`, bit for bit.
 
     Raises
     ------
@@ -408,7 +410,7 @@ def modes(
     lengths: npt.ArrayLike | DaskArray | None = None,
     **options: Any,
 ) -> DaskModes:
-    """Undamped modes at n poses on Dask: :meth:`Manipulator.modes <fastcable.Manipulator.modes>` per block.
+    """Undamped modes at n poses on Dask: :meth:`Manipulator.modes` per block.
 
     Parameters
     ----------
@@ -430,7 +432,7 @@ def modes(
     Returns
     -------
     DaskModes
-        Lazy; ``.compute()`` gives ``robot.modes``'s :class:`~fastcable.Modes`, bit for bit.
+        Lazy; ``.compute()`` gives ``robot.modes``'s :class:`Modes`, bit for bit.
 
     Raises
     ------
@@ -511,7 +513,7 @@ def _count_from(exc: Exception, start: int) -> None:
         exc.args = (exc.args[0].replace(f"(row {row})", f"(row {total})"),)
 
 
-_K = TypeVar("_K", bound=_DaskResult)
+_K = TypeVar("_K", bound=_DaskResult[Any])
 
 
 def _map(
