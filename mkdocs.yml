@@ -84,6 +84,7 @@ nav:
       - Sensitivity: guide/sensitivity.md
       - "Dynamics: modes and motion": guide/dynamics.md
       - Errors and failure modes: guide/errors.md
+      - Scale-out on Dask: guide/distributed.md
       - Command line: guide/cli.md
   - Theory:
       - The elastic catenary and the line: theory/cables.md
@@ -102,6 +103,7 @@ nav:
       - Reach: reference/reach.md
       - Calibration: reference/calibration.md
       - Uncertainty: reference/uncertainty.md
+      - Distributed: reference/distributed.md
       - Errors: reference/errors.md
       - The paper's study: reference/paper.md
   - Changelog: changelog.md
