@@ -19,6 +19,7 @@
 use nalgebra::{Matrix6, Vector6};
 
 use crate::error::{CableError, Result};
+use crate::linalg::backtrack;
 
 /// Which tensions a redundant robot prefers (docs/spec.md, "Redundancy").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -144,28 +145,20 @@ pub fn solve(
             .map(|c| c.solve(&g))
             .unwrap_or(g);
         let slope = g.dot(&d);
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        for _ in 0..60 {
+        // At the rounding floor the dual's change is noise: no shorter step
+        // can do better than the full one.
+        let tries = if g.norm() <= 1e3 * tol { 1 } else { 60 };
+        let accepted = backtrack(1.0, tries, |alpha| {
             let trial = *lambda + d * alpha;
             let (tg, tv, ttol) = primal(&trial, t, active);
             // The dual is concave with gradient g: ascend it.
-            if tv.is_finite() && (tv >= value + 1e-4 * alpha * slope || tg.norm() <= ttol) {
-                *lambda = trial;
-                g = tg;
-                value = tv;
-                tol = ttol;
-                accepted = true;
-                break;
+            let take = tv.is_finite() && (tv >= value + 1e-4 * alpha * slope || tg.norm() <= ttol);
+            if take {
+                (*lambda, g, value, tol) = (trial, tg, tv, ttol);
             }
-            // At the rounding floor the dual's change is noise: no shorter
-            // step can do better than this one.
-            if g.norm() <= 1e3 * tol {
-                break;
-            }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            take
+        });
+        if accepted.is_none() {
             // Recompute the primal at the unchanged multipliers.
             let (tg, _, ttol) = primal(lambda, t, active);
             if tg.norm() <= 1e3 * ttol {

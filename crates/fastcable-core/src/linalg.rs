@@ -4,6 +4,29 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CableError, Result};
 
+/// A backtracking line search: offers `accept` the step lengths `alpha`,
+/// `alpha / 2`, ..., at most `tries` of them, until it takes one, and
+/// returns that one (`None` if it took none). `accept` judges the trial
+/// step and, where it takes it, keeps what it built.
+#[inline]
+pub(crate) fn backtrack(mut alpha: f64, tries: u32, mut accept: impl FnMut(f64) -> bool) -> Option<f64> {
+    for _ in 0..tries {
+        if accept(alpha) {
+            return Some(alpha);
+        }
+        alpha *= 0.5;
+    }
+    None
+}
+
+/// Armijo's test of a step of length `alpha` that brings a residual norm
+/// (or a merit) from `current` to `trial`: a decrease by at least 1e-4
+/// alpha of it. NaN fails it.
+#[inline]
+pub(crate) fn sufficient_decrease(trial: f64, current: f64, alpha: f64) -> bool {
+    trial.is_finite() && trial < (1.0 - 1e-4 * alpha) * current
+}
+
 /// Solves `a x = b` for a 6x6 system, refusing (near-)singular matrices.
 ///
 /// # Errors

@@ -30,7 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::catenary::{self, Cable, EndForces, Evaluation, Solution, SolverOptions};
 use crate::error::{CableError, Result};
-use crate::linalg::solve3;
+use crate::linalg::{backtrack, solve3};
 
 /// Where a cable leaves its pulley.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -296,25 +296,23 @@ pub fn solve(
         let Some(step) = solve3(&jac, &(-res)) else {
             break;
         };
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        for _ in 0..30 {
+        let accepted = backtrack(1.0, 30, |alpha| {
             let trial = EndForces {
                 horizontal: f.horizontal + alpha * step.x,
                 vertical_a: f.vertical_a + alpha * step.y,
             };
             let lt = l + alpha * step.z;
-            if trial.horizontal > 0.1 * f.horizontal && lt > 0.0 {
-                let (et, gt, rt, at) = eval(trial, lt, angle);
-                if norm(&rt) < (1.0 - 1e-4 * alpha) * norm(&res) {
-                    (f, l, ev, grad, res, angle) = (trial, lt, et, gt, rt, at);
-                    accepted = true;
-                    break;
-                }
+            if !(trial.horizontal > 0.1 * f.horizontal && lt > 0.0) {
+                return false;
             }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            let (et, gt, rt, at) = eval(trial, lt, angle);
+            let take = norm(&rt) < (1.0 - 1e-4 * alpha) * norm(&res);
+            if take {
+                (f, l, ev, grad, res, angle) = (trial, lt, et, gt, rt, at);
+            }
+            take
+        });
+        if accepted.is_none() {
             break;
         }
     }

@@ -6,6 +6,7 @@ use super::guess::*;
 use super::kernel::*;
 use super::{Cable, EndForces, Evaluation, Solution, SolverOptions};
 use crate::error::{finite, non_negative, positive, CableError, Result};
+use crate::linalg::{backtrack, sufficient_decrease};
 
 fn validate_geometry(span: f64, height: f64, l0: f64, cable: Cable) -> Result<Cable> {
     // One branch for the valid case: `&` rather than `&&` evaluates every
@@ -283,13 +284,6 @@ fn full_step_keeps_h(hf: f64, dh: f64) -> bool {
     hf + dh >= 0.1 * hf
 }
 
-/// The line search's (Armijo) test for a step of length `alpha`, which
-/// brings the residual norm from `rn` to `rn_trial`; NaN fails it.
-#[inline]
-fn sufficient_decrease(rn_trial: f64, rn: f64, alpha: f64) -> bool {
-    rn_trial.is_finite() && rn_trial < (1.0 - 1e-4 * alpha) * rn
-}
-
 /// Backtracking Newton on (H, V_A) from `start`, `done` iterations
 /// already behind it; `max_iterations` counts them.
 #[allow(clippy::too_many_arguments)]
@@ -328,30 +322,25 @@ fn newton(
         let Some([dh, dv]) = newton_direction(&p.evaluation(f, l0, cable), r) else {
             break;
         };
-        let mut alpha = if full_step_keeps_h(f.horizontal, dh) {
+        let alpha = if full_step_keeps_h(f.horizontal, dh) {
             1.0
         } else {
             0.9 * f.horizontal / -dh
         };
-        let mut accepted = false;
-        for _ in 0..40 {
+        let accepted = backtrack(alpha, 40, |alpha| {
             let trial = EndForces {
                 horizontal: f.horizontal + alpha * dh,
                 vertical_a: f.vertical_a + alpha * dv,
             };
             let pt = EndPoint::new(trial, l0, cable, p.log);
             let (rt, rtn) = pt.residual(span, height);
-            if sufficient_decrease(rtn, rn, alpha) {
-                f = trial;
-                p = pt;
-                r = rt;
-                rn = rtn;
-                accepted = true;
-                break;
+            let take = sufficient_decrease(rtn, rn, alpha);
+            if take {
+                (f, p, r, rn) = (trial, pt, rt, rtn);
             }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            take
+        });
+        if accepted.is_none() {
             // At the rounding floor no step can reduce the residual further.
             if rn <= 1e3 * tol {
                 return Ok(Solution {

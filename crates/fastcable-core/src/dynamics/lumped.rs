@@ -22,6 +22,7 @@ use nalgebra::{Matrix3, Matrix3x6, Matrix6, Rotation3, Vector3};
 
 use super::arrow::{Arrow, Chain, Factor};
 use crate::error::{CableError, Result};
+use crate::linalg::backtrack;
 use crate::pose::skew;
 
 /// The rigid platform of a lumped model.
@@ -496,19 +497,19 @@ impl Lumped {
             let e0 = self.energy();
             // Backtracking on the energy; near the answer its decrease is
             // below rounding, and a step that halves the residual is taken.
-            let mut alpha = 1.0;
-            loop {
+            // The 11th try (alpha below 1e-3) takes its step whatever it does.
+            backtrack(1.0, 11, |alpha| {
                 let mut trial = self.clone();
                 trial.advance(&step, alpha);
                 trial.linearise(true, &mut trial_lin);
                 let descent = trial.energy() <= e0 + 1e-4 * alpha * slope;
-                if descent || residual(&trial_lin.gradient) < 0.5 * r || alpha < 1e-3 {
+                let take = descent || residual(&trial_lin.gradient) < 0.5 * r || alpha < 1e-3;
+                if take {
                     *self = trial;
                     std::mem::swap(out, &mut trial_lin);
-                    break;
                 }
-                alpha *= 0.5;
-            }
+                take
+            });
         }
         Err(CableError::NotConverged {
             iterations: max_iterations,

@@ -8,6 +8,7 @@ use nalgebra::Vector2;
 use crate::catenary::EndForces;
 use crate::data::IkScratch;
 use crate::geometry::CableGeometry;
+use crate::linalg::backtrack;
 use crate::model::CableSpec;
 use crate::taut::{compliance_inverse, map_residual, tension_rates};
 
@@ -79,22 +80,20 @@ pub(super) fn onto_tension(
                 free: (free + dfree * dl, [lh, lv, lt]),
             });
         }
-        let mut t = 1.0;
-        loop {
+        // Halved at most 19 times: to a step of 2e-6 of Newton's.
+        let taken = backtrack(1.0, 20, |t| {
             let next = EndForces {
                 horizontal: f.horizontal + t * (correction.x + rate.x * dl),
                 vertical_a: f.vertical_a + t * (correction.y + rate.y * dl),
             };
             let length = l0 + t * dl;
-            if next.horizontal > 0.0 && length > 0.0 {
+            let take = next.horizontal > 0.0 && length > 0.0;
+            if take {
                 (f, l0) = (next, length);
-                break;
             }
-            t *= 0.5;
-            if t < 1e-6 {
-                return None;
-            }
-        }
+            take
+        });
+        taken?;
     }
     None
 }

@@ -14,7 +14,7 @@ use crate::equilibrium::{evaluate_at, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::{catenary_jacobian, catenary_map_total, CableModel};
 use crate::geometry::cable_geometry_into;
-use crate::linalg::solve6;
+use crate::linalg::{backtrack, solve6};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::{euler_rate_matrix, Pose};
@@ -121,8 +121,7 @@ pub(crate) fn coupled_newton(
                 alpha = alpha.min(0.9 * h / -st.df[i].x);
             }
         }
-        let mut accepted = false;
-        for _ in 0..30 {
+        let accepted = backtrack(alpha, 30, |alpha| {
             let (s, t) = (&data.coupled, &mut data.coupled_trial);
             t.pose = std::array::from_fn(|k| s.pose[k] + alpha * dq[k]);
             for i in 0..m_cables {
@@ -132,15 +131,11 @@ pub(crate) fn coupled_newton(
                 };
             }
             evaluate(model, lengths, opts, t);
-            if t.merit.is_finite() && (t.merit < (1.0 - 1e-4 * alpha) * s.merit || t.converged) {
-                accepted = true;
-                break;
-            }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            t.merit.is_finite() && (t.merit < (1.0 - 1e-4 * alpha) * s.merit || t.converged)
+        });
+        let Some(alpha) = accepted else {
             break;
-        }
+        };
         std::mem::swap(&mut data.coupled, &mut data.coupled_trial);
         // A full Newton step this short: the pose is within the tolerance.
         if full && alpha == 1.0 && dq.amax() <= opts.step_tolerance {

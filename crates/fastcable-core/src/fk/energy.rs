@@ -9,7 +9,7 @@ use crate::data::{Data, WarmStart};
 use crate::equilibrium::{evaluate_at, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
-use crate::linalg::solve6;
+use crate::linalg::{backtrack, solve6};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::{euler_rate_matrix, Pose};
@@ -70,27 +70,22 @@ pub(crate) fn newton(
         let dq = dq / lin.max(ang).max(1.0);
         let slope = grad.dot(&dq);
         let (energy, merit, pose) = (ev.energy, ev.merit, ev.pose);
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        for _ in 0..40 {
+        let accepted = backtrack(1.0, 40, |alpha| {
             let trial: Pose = std::array::from_fn(|i| pose[i] + alpha * dq[i]);
-            if evaluate_at(model, kind, lengths, &trial, &data.warm, opts, &mut data.trial).is_ok() {
-                let et = &data.trial;
-                let armijo = et.energy <= energy + 1e-4 * alpha * slope;
-                // Near the minimum U is flat to rounding: judge by the residual.
-                let flat = et.energy <= energy + 1e-13 * energy.abs().max(1.0) && et.merit < merit;
-                if et.merit.is_finite() && (armijo || flat) {
-                    accepted = true;
-                    break;
-                }
+            if evaluate_at(model, kind, lengths, &trial, &data.warm, opts, &mut data.trial).is_err() {
+                return false;
             }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            let et = &data.trial;
+            let armijo = et.energy <= energy + 1e-4 * alpha * slope;
+            // Near the minimum U is flat to rounding: judge by the residual.
+            let flat = et.energy <= energy + 1e-13 * energy.abs().max(1.0) && et.merit < merit;
+            et.merit.is_finite() && (armijo || flat)
+        });
+        let Some(alpha) = accepted else {
             // No step lowers the energy: at the rounding floor (converged if
             // within the tolerance asked for), or stuck.
             break merit.sqrt() <= opts.wrench_tolerance;
-        }
+        };
         std::mem::swap(&mut data.eval, &mut data.trial);
         let ev = &data.eval;
         for (((w, c), g), l) in data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {

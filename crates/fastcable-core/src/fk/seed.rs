@@ -6,7 +6,7 @@ use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, Matrix6, OMatrix, OVector, V
 
 use crate::data::{Data, IkScratch};
 use crate::geometry::line_geometry_into;
-use crate::linalg::solve6;
+use crate::linalg::{backtrack, solve6};
 use crate::line::line_unstrained_length;
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
@@ -154,18 +154,17 @@ where
             let ang = dq.fixed_rows::<3>(3).amax() / 0.05;
             let dq = dq / lin.max(ang).max(1.0);
             // Halve the step until the length mismatch shrinks.
-            let mut alpha = 1.0;
             let mut next = None;
-            for _ in 0..20 {
+            backtrack(1.0, 20, |alpha| {
                 let trial: Pose = std::array::from_fn(|i| q[i] + alpha * dq[i]);
-                if let Some(ft) = line_length_error::<R>(model, lengths, &trial, s) {
-                    if ft.norm() < f.norm() {
+                match line_length_error::<R>(model, lengths, &trial, s) {
+                    Some(ft) if ft.norm() < f.norm() => {
                         next = Some((trial, ft));
-                        break;
+                        true
                     }
+                    _ => false,
                 }
-                alpha *= 0.5;
-            }
+            });
             let Some((trial, ft)) = next else {
                 if positions_only {
                     positions_only = false;

@@ -8,7 +8,7 @@ use crate::data::{Data, IkEval, IkScratch, IkState};
 use crate::error::{CableError, Result};
 use crate::force::{catenary_map_total, CableModel};
 use crate::geometry::{line_geometry_into, CableGeometry};
-use crate::linalg::solve6;
+use crate::linalg::{backtrack, solve6, sufficient_decrease};
 use crate::model::{CableSpec, Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -285,8 +285,7 @@ fn newton(
                 alpha = alpha.min(0.9 * l / -dl[i]);
             }
         }
-        let mut accepted = false;
-        for _ in 0..40 {
+        let accepted = backtrack(alpha, 40, |alpha| {
             let (trial_lengths, trial_forces) = (&mut s.trial.lengths[..n], &mut s.trial.forces[..n]);
             let (forces, lengths, step) = (&s.state.forces[..n], &s.state.lengths[..n], &s.step[..n]);
             for i in 0..n {
@@ -297,15 +296,14 @@ fn newton(
                 };
             }
             evaluate_ik(model, cables, geometry, maps, &s.trial, opts, &mut s.trial_eval);
-            if s.trial_eval.merit.is_finite() && s.trial_eval.merit < (1.0 - 1e-4 * alpha) * s.eval.merit {
+            let take = sufficient_decrease(s.trial_eval.merit, s.eval.merit, alpha);
+            if take {
                 std::mem::swap(&mut s.state, &mut s.trial);
                 std::mem::swap(&mut s.eval, &mut s.trial_eval);
-                accepted = true;
-                break;
             }
-            alpha *= 0.5;
-        }
-        if !accepted {
+            take
+        });
+        if accepted.is_none() {
             break;
         }
     }
