@@ -10,7 +10,7 @@ paper's compensation polynomial are here too, for comparison.
 >>> fk = robot.fk(ik.lengths, cable="catenary")
 """
 
-from fastcable import reach
+from fastcable import caspr, reach
 from fastcable._core import __version__
 from fastcable._errors import (
     STATUS,
@@ -97,6 +97,7 @@ __all__ = [
     "arc_trajectory",
     "cable_modes",
     "calibrate",
+    "caspr",
     "catenary_end_tensions",
     "catenary_forces",
     "catenary_profile",

@@ -36,6 +36,7 @@ from fastcable._arrays import (
     invalid,
     raise_errors,
 )
+from fastcable.caspr import caspr_config
 from fastcable.config import (
     fast_config,
     load_toml,
@@ -431,6 +432,35 @@ class Manipulator:
     def from_toml(cls, path: str | Path) -> Manipulator:
         """A robot from a TOML file (the schema of docs/spec.md, "General robots")."""
         return cls(load_toml(path), source=str(path))
+
+    @classmethod
+    def from_caspr(
+        cls,
+        bodies_xml: str | Path,
+        cables_xml: str | Path,
+        cable: Mapping[str, Any],
+        *,
+        cable_set: str | None = None,
+        name: str | None = None,
+        inertia_products: Literal["tensor", "cad"] = "tensor",
+    ) -> Manipulator:
+        """A robot from CASPR's model files (one link, ``cable_ideal`` cables).
+
+        CASPR's ideal cables have no stiffness or weight: ``cable`` gives
+        the ``[cable]`` table (``ea_n`` or ``diameter_m`` with
+        ``youngs_modulus_pa``; ``weight_n_per_m`` or ``density_kg_per_m``).
+        See :func:`fastcable.caspr.caspr_config` for the arguments and how
+        CASPR's frames, angles and inertia map onto fastcable's.
+        """
+        config = caspr_config(
+            bodies_xml,
+            cables_xml,
+            cable,
+            cable_set=cable_set,
+            name=name,
+            inertia_products=inertia_products,
+        )
+        return cls(config, source=f"{bodies_xml} and {cables_xml}")
 
     @property
     def weight(self) -> float:
