@@ -1,4 +1,4 @@
-"""CASPR's model files read into fastcable.
+"""CASPR's model files read into fastcable, and model files written back.
 
 The XML files in tests/data/caspr are CASPR's own (see its README.md). The
 shipped CoGiRo and full-scale FAST models cite CASPR's files as sources, so
@@ -362,3 +362,50 @@ def test_joint_and_com_references(tmp_path: Path, cogiro_caspr: fc.Manipulator) 
     tree.write(cables)
     robot = fc.Manipulator.from_caspr(COGIRO[0], cables, cable=IPANEMA_CABLE)
     np.testing.assert_array_equal(robot.attachments, cogiro_caspr.attachments)
+
+
+# --- Model files written back -------------------------------------------------
+
+
+def robots() -> list[tuple[str, fc.Manipulator]]:
+    out = [(name, fc.load_model(name)) for name in fc.models()]
+    out.append(
+        ("fast_model(mass=250, pulley_radius=0.15)", fc.fast_model(mass=250.0, pulley_radius=0.15))
+    )
+    out.append(("caspr CoGiRo", fc.Manipulator.from_caspr(*COGIRO, cable=shipped_cable("cogiro"))))
+    out.append(("caspr IPAnema 2", fc.Manipulator.from_caspr(*IPANEMA, cable=IPANEMA_CABLE)))
+    out.append(("caspr FAST", fc.Manipulator.from_caspr(*FAST, cable=shipped_cable("fast-500m"))))
+    return out
+
+
+@pytest.mark.parametrize(("name", "robot"), robots(), ids=[n for n, _ in robots()])
+def test_to_toml_round_trips(tmp_path: Path, name: str, robot: fc.Manipulator) -> None:
+    path = tmp_path / "model.toml"
+    robot.to_toml(path)
+    back = fc.Manipulator.from_toml(path)
+    assert back.config == robot.config
+    poses = robot.home + np.array([[0.0] * 6, [0.02, -0.01, 0.01, 0.01, -0.005, 0.02]])
+    for cable in ("line", "catenary"):
+        a = robot.without_limits().ik(poses, cable=cable)
+        b = back.without_limits().ik(poses, cable=cable)
+        np.testing.assert_array_equal(a.lengths, b.lengths)
+        np.testing.assert_array_equal(a.tension, b.tension)
+    np.testing.assert_array_equal(back.tension_max, robot.tension_max)
+    if robot.inertia is not None:
+        np.testing.assert_array_equal(back.inertia, robot.inertia)
+
+
+def test_to_toml_writes_numpy_values_and_one_line_vectors(tmp_path: Path) -> None:
+    config = fc.load_model("cogiro").config
+    config["platform"]["mass_kg"] = np.float64(91.5)
+    config["solver"]["home_pose"] = np.array([0.0, 0.0, 2.4, 0.0, 0.0, 0.0])
+    config["cables"][0]["anchor_m"] = tuple(config["cables"][0]["anchor_m"])
+    path = tmp_path / "model.toml"
+    fc.Manipulator.from_dict(config).to_toml(path)
+    text = path.read_text(encoding="utf-8")
+    assert "home_pose = [0.0, 0.0, 2.4, 0.0, 0.0, 0.0]\n" in text
+    assert "crown_radius_m = inf\n" in text
+    back = fc.Manipulator.from_toml(path)
+    assert back.mass == 91.5
+    np.testing.assert_array_equal(back.home, [0.0, 0.0, 2.4, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(back.anchors, fc.load_model("cogiro").anchors)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import copy
 import math
 import numbers
+import re
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -43,6 +44,7 @@ __all__ = [
     "model_config",
     "model_names",
     "resolve",
+    "write_toml",
 ]
 
 Float = npt.NDArray[np.float64]
@@ -418,6 +420,61 @@ def load_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(f)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{p}: not valid TOML: {exc}") from None
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy arrays, numpy scalars and tuples as lists and Python numbers."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+_NUMBER = r"[+-]?(?:inf|nan|[0-9][0-9_]*(?:\.[0-9_]*)?(?:[eE][+-]?[0-9_]+)?|true|false)"
+#: An array of numbers as tomli_w writes it, one element and its comma a line.
+_ARRAY = re.compile(rf"\[\n((?:[ ]*{_NUMBER},\n)+)[ ]*\]")
+
+
+def _one_line(match: re.Match[str]) -> str:
+    items = [line.strip().removesuffix(",") for line in match.group(1).splitlines()]
+    return "[" + ", ".join(items) + "]"
+
+
+def write_toml(config: Mapping[str, Any], path: str | Path) -> None:
+    """Write a configuration as a model file that :func:`load_toml` reads back.
+
+    Parameters
+    ----------
+    config : mapping
+        A configuration (the schema of docs/spec.md, "General robots"),
+        such as ``Manipulator.config``. numpy arrays and scalars are
+        written as TOML arrays and numbers.
+    path : str or Path
+        The file to write (replaced if it exists).
+
+    Notes
+    -----
+    Every float is written with its shortest repr, so reading the file
+    back gives the same doubles and the same robot. Comments of a file the
+    configuration came from are not kept (the dict has none).
+    """
+    import tomli_w
+
+    plain = _plain(config)
+    text = tomli_w.dumps(plain)
+    # tomli_w puts every array element on a line of its own; a vector reads
+    # better on one. Strings are written on one line, so "[" then a newline
+    # only opens an array, and the check below keeps the compact text only
+    # where it reads back as the same data.
+    compact = _ARRAY.sub(_one_line, text)
+    if tomllib.loads(compact) == tomllib.loads(text):
+        text = compact
+    Path(path).write_text(text, encoding="utf-8")
 
 
 def fast_config() -> dict[str, Any]:

@@ -44,6 +44,7 @@ from fastcable.config import (
     model_names,
     resolve,
     with_overrides,
+    write_toml,
 )
 from fastcable.dynamics import Controller, ModeCable, Modes, Simulation
 from fastcable.dynamics import modes as robot_modes
@@ -461,6 +462,10 @@ class Manipulator:
             inertia_products=inertia_products,
         )
         return cls(config, source=f"{bodies_xml} and {cables_xml}")
+
+    def to_toml(self, path: str | Path) -> None:
+        """Write the robot's configuration as a model file :meth:`from_toml` reads back."""
+        write_toml(self._config, path)
 
     @property
     def weight(self) -> float:
