@@ -12,7 +12,7 @@ does not import.
 >>> fk = robot.fk(ik.lengths, cable="catenary")
 """
 
-from fastcable import reach
+from fastcable import caspr, reach
 from fastcable._core import __version__
 from fastcable._errors import (
     STATUS,
@@ -75,6 +75,7 @@ __all__ = [
     "__version__",
     "cable_modes",
     "calibrate",
+    "caspr",
     "catenary_end_tensions",
     "catenary_forces",
     "catenary_profile",
