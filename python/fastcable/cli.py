@@ -188,18 +188,8 @@ def _add_simulate_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser
     _model_options(sim)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``fastcable`` command."""
-    p = argparse.ArgumentParser(
-        prog="fastcable",
-        description=_DESCRIPTION,
-        epilog=_EPILOG,
-        formatter_class=_Formatter,
-    )
-    p.add_argument("--version", action="version", version=f"fastcable {__version__}")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", title="commands")
-    sub.required = False
-
+def _add_reproduce_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``reproduce`` command: the paper's study."""
     r = sub.add_parser(
         "reproduce",
         help="redo the paper's study and write report.md, results.json and figures",
@@ -270,6 +260,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="lean at the largest radius (deg; FAST: 6.0)",
     )
 
+
+def _add_workspace_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``workspace`` command: the wrench-feasible workspace's maps."""
     wsp = sub.add_parser(
         "workspace",
         help="map where the robot can hold its platform, line model against catenary",
@@ -312,6 +305,9 @@ def build_parser() -> argparse.ArgumentParser:
     wsp.add_argument("--quiet", action="store_true", help="no progress or summary")
     _model_options(wsp)
 
+
+def _add_sensitivity_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``sensitivity`` command: what parameter errors cost."""
     sen = sub.add_parser(
         "sensitivity",
         help="how the model's parameter errors move the platform: first order and Monte Carlo",
@@ -342,9 +338,9 @@ def build_parser() -> argparse.ArgumentParser:
     sen.add_argument("--quiet", action="store_true", help="no progress or summary")
     _model_options(sen)
 
-    _add_modes_parser(sub)
-    _add_simulate_parser(sub)
 
+def _add_calibrate_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``calibrate`` command: the model's parameters from measurements."""
     cal = sub.add_parser(
         "calibrate",
         help="identify the model's parameters from commanded lengths and measured poses",
@@ -397,6 +393,9 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument("--quiet", action="store_true", help="no summary")
     _model_options(cal)
 
+
+def _add_kinematics_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The ``ik and fk`` commands: one pose or a table of them."""
     for name, what, count_name in (
         ("ik", "pose", "X Y Z ALPHA BETA GAMMA"),
         ("fk", "lengths", "L1 ... Lm"),
@@ -449,6 +448,27 @@ def build_parser() -> argparse.ArgumentParser:
                 metavar="Q",
                 help="starting pose X Y Z ALPHA BETA GAMMA (default: the model's home)",
             )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``fastcable`` command."""
+    p = argparse.ArgumentParser(
+        prog="fastcable",
+        description=_DESCRIPTION,
+        epilog=_EPILOG,
+        formatter_class=_Formatter,
+    )
+    p.add_argument("--version", action="version", version=f"fastcable {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    sub.required = False
+
+    _add_reproduce_parser(sub)
+    _add_workspace_parser(sub)
+    _add_sensitivity_parser(sub)
+    _add_modes_parser(sub)
+    _add_simulate_parser(sub)
+    _add_calibrate_parser(sub)
+    _add_kinematics_parsers(sub)
     return p
 
 

@@ -192,20 +192,26 @@ def _figures(
     return paths
 
 
+def _vector(v: Sequence[float]) -> str:
+    """A short vector for prose: ``(-8.07, -8.07, 0.9)``, at most 4 significant digits."""
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+
 def _markdown(res: dict[str, Any], figures: dict[str, Path]) -> str:
     lines = [
         f"# Wrench-feasible workspace of `{res['model']}` ({res['n_cables']} cables)",
         "",
         "Where every cable stays within its tension limits while it holds the platform, at the home",
-        f"orientation {res['orientation_rad']} rad, over the box {res['box_m']['lower']} to",
-        f"{res['box_m']['upper']} m ({res['grid_points_per_axis']}^3 grid points per cable model).",
+        f"orientation {_vector(res['orientation_rad'])} rad, over the box "
+        f"{_vector(res['box_m']['lower'])} to {_vector(res['box_m']['upper'])} m "
+        f"({res['grid_points_per_axis']}^3 grid points per cable model).",
         "",
     ]
     if res["external_wrenches"]:
         lines += [
             "Besides its weight the platform holds each of these external wrenches (force N at its",
             "centre, moment N m about it, inertial frame): "
-            + "; ".join(str(w) for w in res["external_wrenches"])
+            + "; ".join(_vector(w) for w in res["external_wrenches"])
             + ".",
             "",
         ]

@@ -32,11 +32,18 @@ from scipy.spatial.transform import Rotation  # type: ignore[import-untyped]
 from fastcable import __version__
 from fastcable._extras import require
 from fastcable.manipulator import Manipulator, fast_model
-from fastcable.paper.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM
-from fastcable.paper.study import FULL_POSE_LABELS, STRATEGIES, STRATEGY_LABELS, StudyResult
+from fastcable.paper.compensation import COEFFICIENT_NAMES, PAPER_RMS_MM, Fit
+from fastcable.paper.study import (
+    FULL_POSE_LABELS,
+    STRATEGIES,
+    STRATEGY_LABELS,
+    ErrorSet,
+    StudyConfig,
+    StudyResult,
+)
 from fastcable.paper.trajectories import PAPER_MEASURED_RMS_MM
 
-__all__ = ["ReportFiles", "check_targets", "results_dict", "write_report"]
+__all__ = ["ReportFiles", "against_paper", "results_dict", "write_report"]
 
 
 @dataclass(frozen=True)
@@ -75,73 +82,46 @@ def _clean(x: Any) -> Any:
     return x
 
 
-def check_targets(result: StudyResult) -> list[dict[str, Any]]:
-    """The issue's targets, each with the measured value and whether it is met."""
+def against_paper(result: StudyResult) -> list[dict[str, Any]]:
+    """The paper's reported numbers beside this run's: each row a quantity,
+    the paper's value (or ``None`` where it reports none) and ours."""
     val = result.validation
-    ga, ls = val["ga"].summary(), val["least_squares"].summary()
-    ga_fit = result.fits["ga"]
+    ga, ls, printed = (
+        val["ga"].summary(),
+        val["least_squares"].summary(),
+        val["paper"].summary(),
+    )
     out: list[dict[str, Any]] = [
         {
-            "target": "ga: held-out RMS <= 0.79 mm (the paper's 0.788 mm)",
-            "measured": f"{ga['rms_mm']:.4f} mm",
-            "met": ga["rms_mm"] <= 0.79,
+            "quantity": "printed coefficients (eq. 35), held-out RMS position error (mm)",
+            "paper": PAPER_RMS_MM,
+            "ours": printed["rms_mm"],
         },
         {
-            "target": "ga: eq. 30 met (every error <= 1 mm) on its fit set",
-            "measured": f"max {ga_fit.max_mm:.4f} mm",
-            "met": ga_fit.feasible,
+            "quantity": "GA fit (the paper's method), held-out RMS position error (mm)",
+            "paper": PAPER_RMS_MM,
+            "ours": ga["rms_mm"],
         },
         {
-            "target": "ga: eq. 30 met on the held-out set",
-            "measured": f"max {ga['max_mm']:.4f} mm",
-            "met": ga["max_mm"] <= ga_fit.settings.get("eps0_mm", 1.0),
+            "quantity": "least-squares fit, held-out RMS position error (mm)",
+            "paper": None,
+            "ours": ls["rms_mm"],
         },
         {
-            "target": "least_squares: held-out RMS <= 0.1 mm",
-            "measured": f"{ls['rms_mm']:.4f} mm",
-            "met": ls["rms_mm"] <= 0.1,
-        },
-        {
-            "target": "least_squares: held-out max <= 0.25 mm",
-            "measured": f"{ls['max_mm']:.4f} mm",
-            "met": ls["max_mm"] <= 0.25,
-        },
-        {
-            "target": "least_squares beats ga on the held-out RMS",
-            "measured": f"{ls['rms_mm']:.5f} vs {ga['rms_mm']:.5f} mm",
-            "met": ls["rms_mm"] <= ga["rms_mm"],
+            "quantity": "GA fit, largest error on its fit set (mm; eq. 30 asks <= 1)",
+            "paper": None,
+            "ours": result.fits["ga"].max_mm,
         },
     ]
     for name, tr in result.trajectories.items():
-        s_ls = tr.errors["least_squares"].summary()
-        s_ga = tr.errors["ga"].summary()
-        s_cat = tr.errors["catenary"].summary()
-        paper = PAPER_MEASURED_RMS_MM[name]
         out += [
             {
-                "target": f"{name}: least_squares RMS <= 0.2 mm",
-                "measured": f"{s_ls['rms_mm']:.4f} mm",
-                "met": s_ls["rms_mm"] <= 0.2,
-            },
-            {
-                "target": f"{name}: ga RMS below the paper's measured {paper} mm",
-                "measured": f"{s_ga['rms_mm']:.4f} mm",
-                "met": s_ga["rms_mm"] < paper,
-            },
-            {
-                "target": f"{name}: exact catenary IK error < 1e-6 mm",
-                "measured": f"max {s_cat['max_mm']:.2e} mm",
-                "met": s_cat["max_mm"] < 1e-6,
-            },
-        ]
-    if not result.quick:
-        out.append(
-            {
-                "target": "full run <= 120 s",
-                "measured": f"{result.seconds:.1f} s",
-                "met": result.seconds <= 120.0,
+                "quantity": f"{name}: RMS position error (mm), {STRATEGY_LABELS[s]}",
+                "paper": PAPER_MEASURED_RMS_MM[name] if s == "ga" else None,
+                "ours": tr.errors[s].summary()["rms_mm"],
             }
-        )
+            for s in ("ga", "least_squares", "catenary")
+        ]
     return out
 
 
@@ -205,7 +185,7 @@ def results_dict(result: StudyResult, *, command: str = "") -> dict[str, Any]:
         "trajectories": trajs,
         "full_pose": _full_pose_dict(result),
         "speed_us_per_pose": result.speed,
-        "targets": check_targets(result),
+        "against_paper": against_paper(result),
         "timings_s": result.timings,
         "seconds": result.seconds,
     }
@@ -257,18 +237,32 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], command: str) -> str:
-    cfg = result.config
-    val = result.validation
-    comp = res["compensation"]
-    ga_fit, ls_fit = result.fits["ga"], result.fits["least_squares"]
-    line_s = val["line"].summary()
-    diag = result.paper_diagnostics
+@dataclass(frozen=True)
+class _Context:
+    """What every section of ``report.md`` reads."""
+
+    result: StudyResult
+    res: dict[str, Any]
+    figs: dict[str, Path]
+    command: str
+    cfg: StudyConfig
+    val: dict[str, ErrorSet]
+    comp: dict[str, Any]
+    ga_fit: Fit
+    ls_fit: Fit
+    line_s: dict[str, float]
+    diag: dict[str, Any]
+    name: str | None
+
+
+def _title(ctx: _Context) -> list[str]:
     md: list[str] = []
     add = md.append
-
+    result = ctx.result
+    res = ctx.res
+    command = ctx.command
+    name = ctx.name
     add("# The paper's study, redone: line model, compensation polynomial, exact catenary\n")
-    name = result.robot.config.get("model", {}).get("name")
     on = (
         "the FAST 40 m similarity model (Table 1)"
         if name is None
@@ -283,6 +277,20 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         f"{os.cpu_count()} cores ({platform.machine()}).\n"
     )
 
+    return md
+
+
+def _headline(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    figs = ctx.figs
+    val = ctx.val
+    comp = ctx.comp
+    ga_fit = ctx.ga_fit
+    ls_fit = ctx.ls_fit
+    line_s = ctx.line_s
+    name = ctx.name
     add("## Headline\n")
     rows = [
         [
@@ -378,6 +386,15 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     )
     add(f"![Trajectory error along the circle]({figs['trajectory_circle'].name})\n")
 
+    return md
+
+
+def _what_was_run(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    cfg = ctx.cfg
+    name = ctx.name
     add("## What was run\n")
     model_name = result.robot.config.get("model", {}).get("name", "fast-40m")
     add(
@@ -415,6 +432,17 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
     )
 
+    return md
+
+
+def _line_model(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    res = ctx.res
+    figs = ctx.figs
+    line_s = ctx.line_s
+    diag = ctx.diag
     add("## 1. The line model's error over the workspace\n")
     me = res["line_model_error"]["mean_error_mm"]
     add(
@@ -440,6 +468,18 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     )
     add(f"\n![Line-model error]({figs['line_model_error'].name})\n")
 
+    return md
+
+
+def _compensation(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    figs = ctx.figs
+    comp = ctx.comp
+    ga_fit = ctx.ga_fit
+    ls_fit = ctx.ls_fit
+    line_s = ctx.line_s
     add("## 2. The compensation polynomial (eq. 34)\n")
     hdr = ["held-out", "RMS (mm)", "max (mm)", "RMS (mrad)", "max (mrad)", "paper (mm)"]
     crow = []
@@ -529,6 +569,15 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     add(f"![Compensation]({figs['compensation'].name})\n")
     add(f"![Convergence of the fits]({figs['convergence'].name})\n")
 
+    return md
+
+
+def _printed_coefficients(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    comp = ctx.comp
+    line_s = ctx.line_s
+    diag = ctx.diag
     add("### The paper's printed coefficients under our conventions\n")
     add(
         f"Evaluated exactly as printed (eq. 35), the polynomial adds "
@@ -550,6 +599,14 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     )
     add("")
 
+    return md
+
+
+def _trajectories(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    figs = ctx.figs
     add("## 3. Trajectories (the paper's Figs. 12-14)\n")
     for name, tr in result.trajectories.items():
         t = tr.trajectory
@@ -574,6 +631,13 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
         add(f"\n![{name} trajectory]({figs[f'trajectory_{name}'].name})\n")
 
+    return md
+
+
+def _full_pose(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
     fp = result.full_pose
     if fp is not None:
         add("## 4. Compensating the full pose\n")
@@ -607,6 +671,13 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
         add("")
 
+    return md
+
+
+def _cables(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    figs = ctx.figs
     add("## 5. The cables\n")
     add(
         "Each cable hangs a few hundred millimetres below its chord; that sag, not the "
@@ -614,6 +685,13 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
     )
     add(f"![Cable profiles]({figs['cable_profiles'].name})\n")
 
+    return md
+
+
+def _real_time(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
     sp = result.speed
     add("## 6. The exact model in real time\n")
     add(
@@ -626,11 +704,26 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         "compensation polynomial unnecessary.\n"
     )
 
-    add("## Targets\n")
+    return md
+
+
+def _against_paper(ctx: _Context) -> list[str]:
+    md: list[str] = []
+    add = md.append
+    result = ctx.result
+    res = ctx.res
+    add("## Against the paper\n")
+    add(
+        "The paper's trajectory numbers are total-station measurements on the real model; "
+        "ours are the modeling error alone (see above). A dash: the paper reports none.\n"
+    )
     add(
         _table(
-            ["target", "measured", "met"],
-            [[t["target"], t["measured"], "yes" if t["met"] else "**no**"] for t in res["targets"]],
+            ["quantity", "paper", "this run"],
+            [
+                [r["quantity"], "—" if r["paper"] is None else _f(r["paper"], 3), _f(r["ours"], 4)]
+                for r in res["against_paper"]
+            ],
         )
     )
     add("\n## Run time\n")
@@ -642,7 +735,39 @@ def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], c
         )
     )
     add("")
-    return "\n".join(md)
+    return md
+
+
+def _markdown(result: StudyResult, res: dict[str, Any], figs: dict[str, Path], command: str) -> str:
+    val = result.validation
+    c = _Context(
+        result=result,
+        res=res,
+        figs=figs,
+        command=command,
+        cfg=result.config,
+        val=val,
+        comp=res["compensation"],
+        ga_fit=result.fits["ga"],
+        ls_fit=result.fits["least_squares"],
+        line_s=val["line"].summary(),
+        diag=result.paper_diagnostics,
+        name=result.robot.config.get("model", {}).get("name"),
+    )
+    sections = (
+        _title,
+        _headline,
+        _what_was_run,
+        _line_model,
+        _compensation,
+        _printed_coefficients,
+        _trajectories,
+        _full_pose,
+        _cables,
+        _real_time,
+        _against_paper,
+    )
+    return "\n".join(line for section in sections for line in section(c))
 
 
 def write_report(
