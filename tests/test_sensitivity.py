@@ -9,7 +9,7 @@ import json
 import fastcable as fc
 import numpy as np
 import pytest
-from fastcable.paper.compensation import commanded_lengths, pose_errors
+from fastcable.paper.compensation import PAPER, commanded_lengths, pose_errors
 from fastcable.uncertainty import UNCERTAINTY, monte_carlo, perturbed, sensitivity
 from reference import catenary_ik_square
 from scipy.spatial.transform import Rotation
@@ -107,7 +107,7 @@ def test_without_uncertainty_the_errors_are_the_commands_own() -> None:
     compensated line model's errors are those of :func:`pose_errors`."""
     robot = fc.fast_model()
     q = fc.DEFAULT_WORKSPACE.sample(20, np.random.default_rng(2))
-    poly = fc.compensation.PAPER
+    poly = PAPER
     mc = monte_carlo(
         robot,
         q,
