@@ -118,7 +118,7 @@ def catenary_solve(
         ("span", "height", "l0", "ea", "w"), span, height, l0, ea, w
     )
     tol, its_max = check_options(tolerance, max_iterations)
-    hh, va, its, res, status = _core.catenary_forces(
+    out = _core.catenary_forces(
         s,
         h,
         ln,
@@ -128,13 +128,7 @@ def catenary_solve(
         max_iterations=its_max,
         raise_errors=raise_errors(on_error),
     )
-    return CatenarySolution(
-        H=hh.reshape(shape),
-        V_A=va.reshape(shape),
-        iterations=its.reshape(shape),
-        residual=res.reshape(shape),
-        status=status.reshape(shape),
-    )
+    return CatenarySolution(**{k: v.reshape(shape) for k, v in out.items()})
 
 
 def catenary_forces(
@@ -231,10 +225,8 @@ def catenary_shape(
     Raises ``ValueError`` for H < 0, non-finite V_A, or l0, ea, w <= 0.
     """
     shape, (hh, va, ln, e, ww) = _broadcast(("H", "V_A", "l0", "ea", "w"), H, V_A, l0, ea, w)
-    span, height, status = _core.catenary_shape(
-        hh, va, ln, e, ww, raise_errors=raise_errors(on_error)
-    )
-    return CatenaryShape(_shaped(span, shape), _shaped(height, shape), _shaped(status, shape))
+    out = _core.catenary_shape(hh, va, ln, e, ww, raise_errors=raise_errors(on_error))
+    return CatenaryShape(**{k: _shaped(v, shape) for k, v in out.items()})
 
 
 @dataclass(frozen=True)
@@ -250,11 +242,11 @@ class EndTensions:
     status: npt.NDArray[np.int8]
 
 
-def _ends(
-    args: tuple[npt.ArrayLike, ...], on_error: OnError
-) -> tuple[tuple[int, ...], tuple[npt.NDArray[Any], ...]]:
+def _ends(args: tuple[npt.ArrayLike, ...], on_error: OnError) -> dict[str, npt.NDArray[Any]]:
+    """The core's ends of the broadcast cables by name, each of their shape."""
     shape, arrays = _broadcast(("H", "V_A", "l0", "ea", "w"), *args)
-    return shape, _core.catenary_ends(*arrays, raise_errors=raise_errors(on_error))
+    out = _core.catenary_ends(*arrays, raise_errors=raise_errors(on_error))
+    return {k: _shaped(v, shape) for k, v in out.items()}
 
 
 def catenary_end_tensions(
@@ -271,8 +263,9 @@ def catenary_end_tensions(
     Raises ``ValueError`` for invalid input (as :func:`catenary_shape`), or
     marks the cable with ``on_error="mask"``.
     """
-    shape, (ta, tb, aa, ab, _, status) = _ends((H, V_A, l0, ea, w), on_error)
-    return EndTensions(*(_shaped(x, shape) for x in (ta, tb, aa, ab, status)))
+    ends = _ends((H, V_A, l0, ea, w), on_error)
+    ends.pop("stretched_length")
+    return EndTensions(**ends)
 
 
 def catenary_stretched_length(
@@ -288,8 +281,7 @@ def catenary_stretched_length(
 
     NaN in cables ``on_error="mask"`` marks; raises as :func:`catenary_end_tensions`.
     """
-    shape, (*_, length, _) = _ends((H, V_A, l0, ea, w), on_error)
-    out: Float = _shaped(length, shape)
+    out: Float = _ends((H, V_A, l0, ea, w), on_error)["stretched_length"]
     return out
 
 

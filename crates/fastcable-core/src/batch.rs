@@ -22,8 +22,8 @@ use crate::force::CableModel;
 use crate::ik::{ik_into, IkSolution};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
+use crate::parameter_jacobian::{parameter_columns, pose_parameter_jacobian};
 use crate::pose::Pose;
-use crate::sensitivity::{parameter_columns, pose_parameter_jacobian};
 use crate::stiffness::{net_wrench, stiffness};
 
 #[cfg(feature = "parallel")]
@@ -105,6 +105,53 @@ pub fn catenary_shape_batch(
             catenary::shape(f, l0.get(i).copied().unwrap_or(f64::NAN), cable)
         },
     )
+}
+
+/// The ends of cables under given end forces: each one's tensions and
+/// tangent angles at both ends (see [`catenary::end_tensions`]) and its
+/// stretched length, over rows of equal-length slices (no parallelism: a
+/// row is a few flops). A row whose forces have no shape
+/// ([`catenary::shape`]'s errors), or whose values leave floating point, is
+/// an error.
+#[must_use]
+pub fn catenary_ends_batch(
+    horizontal: &[f64],
+    vertical_a: &[f64],
+    l0: &[f64],
+    ea: &[f64],
+    w: &[f64],
+) -> Vec<Result<(catenary::EndTensions, f64)>> {
+    let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+    (0..horizontal.len())
+        .map(|i| {
+            let f = EndForces {
+                horizontal: horizontal[i],
+                vertical_a: at(vertical_a, i),
+            };
+            let (cable, l) = (
+                Cable {
+                    ea: at(ea, i),
+                    w: at(w, i),
+                },
+                at(l0, i),
+            );
+            catenary::shape(f, l, cable)?;
+            let t = catenary::end_tensions(f, l, cable);
+            let stretched = catenary::stretched_length(f, l, cable);
+            if [t.tension_a, t.tension_b, t.angle_a, t.angle_b, stretched]
+                .iter()
+                .all(|x| x.is_finite())
+            {
+                Ok((t, stretched))
+            } else {
+                Err(CableError::InvalidInput {
+                    name: "H",
+                    value: horizontal[i],
+                    reason: "the end tensions or stretched length leave floating point range",
+                })
+            }
+        })
+        .collect()
 }
 
 /// The solver's report of one row: iterations and the final scaled residual.
@@ -490,7 +537,7 @@ pub fn stiffness_batch(
     ))
 }
 
-/// The parameter Jacobians of equilibrium poses (see [`crate::sensitivity`]):
+/// The parameter Jacobians of equilibrium poses (see [`crate::parameter_jacobian`]):
 /// rows of one field "matrix", 6 x (1 + 9 m), at poses with lengths flat
 /// (n x m).
 ///

@@ -19,7 +19,7 @@
 //! * [`equilibrium`]: the force balance at a pose for fixed lengths;
 //! * [`ik`](mod@ik), [`fk`](mod@fk), [`stiffness`](mod@stiffness): inverse and forward
 //!   kinematics and the platform stiffness for either [`CableModel`];
-//! * [`sensitivity`]: the rate of an equilibrium pose in every model parameter;
+//! * [`parameter_jacobian`]: the rate of an equilibrium pose in every model parameter;
 //! * [`dynamics`]: the natural frequencies and mode shapes of the platform
 //!   on lumped-mass or quasi-static cables;
 //! * [`batch`]: parallel batches with results independent of the thread count.
@@ -45,9 +45,9 @@ mod lp;
 mod margin_lp;
 pub mod model;
 pub mod options;
+pub mod parameter_jacobian;
 pub mod pose;
 pub mod pulley;
-pub mod sensitivity;
 pub mod statics;
 pub mod stiffness;
 mod taut;

@@ -101,9 +101,9 @@ proptest! {
     ) {
         let m = Manipulator::fast();
         let kind = if catenary { CableModel::Catenary } else { CableModel::Line };
-        let mut out = vec![0.0; 6 * fastcable_core::sensitivity::parameter_columns(6)];
+        let mut out = vec![0.0; 6 * fastcable_core::parameter_jacobian::parameter_columns(6)];
         let q = [q[0], q[1], 8.9 + q[2], 0.1 * q[3], 0.1 * q[4], 0.1 * q[5]];
-        match fastcable_core::sensitivity::pose_parameter_jacobian(&m, kind, &q, &l, &mut Data::new(&m), &KinematicsOptions::default(), &mut out) {
+        match fastcable_core::parameter_jacobian::pose_parameter_jacobian(&m, kind, &q, &l, &mut Data::new(&m), &KinematicsOptions::default(), &mut out) {
             Ok(()) => prop_assert!(out.iter().all(|v| v.is_finite())),
             Err(
                 CableError::InvalidInput { .. }

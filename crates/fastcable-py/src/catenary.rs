@@ -2,11 +2,12 @@
 //! tensions and profile, over numpy arrays.
 
 use fastcable_core::batch;
-use fastcable_core::{catenary, Cable, CableError};
+use fastcable_core::{catenary, Cable};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::arrays::{array2, slice, Array1, Array2};
+use crate::arrays::{array2, slice, Array2};
 use crate::errors::{each_row, failure_report, to_pyerr};
 
 /// The elastic catenary forward problem of one cable: (H, V_A), the values
@@ -34,8 +35,8 @@ pub(crate) fn catenary_forces_one(
     Ok((sol.forces.horizontal, sol.forces.vertical_a))
 }
 
-/// Elastic catenary forward problem over flat arrays of equal length.
-/// Returns (H, V_A, iterations, residual, status).
+/// Elastic catenary forward problem over flat arrays of equal length: "H",
+/// "V_A", "iterations", "residual" and "status" by name.
 #[pyfunction]
 #[pyo3(signature = (span, height, l0, ea, w, *, tolerance, max_iterations, raise_errors))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
@@ -49,13 +50,7 @@ pub(crate) fn catenary_forces<'py>(
     tolerance: f64,
     max_iterations: u32,
     raise_errors: bool,
-) -> PyResult<(
-    Array1<'py>,
-    Array1<'py>,
-    Bound<'py, PyArray1<u32>>,
-    Array1<'py>,
-    Bound<'py, PyArray1<i8>>,
-)> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (s, h, l, e, ww) = (
         slice(&span, "span")?,
         slice(&height, "height")?,
@@ -87,16 +82,17 @@ pub(crate) fn catenary_forces<'py>(
         its.push(iterations);
         res.push(residual);
     })?;
-    Ok((
-        PyArray1::from_vec(py, hh),
-        PyArray1::from_vec(py, va),
-        PyArray1::from_vec(py, its),
-        PyArray1::from_vec(py, res),
-        PyArray1::from_vec(py, status),
-    ))
+    let out = PyDict::new(py);
+    out.set_item("H", PyArray1::from_vec(py, hh))?;
+    out.set_item("V_A", PyArray1::from_vec(py, va))?;
+    out.set_item("iterations", PyArray1::from_vec(py, its))?;
+    out.set_item("residual", PyArray1::from_vec(py, res))?;
+    out.set_item("status", PyArray1::from_vec(py, status))?;
+    Ok(out)
 }
 
-/// Elastic catenary shape problem over flat arrays. Returns (span, height, status).
+/// Elastic catenary shape problem over flat arrays: "span", "height" and
+/// "status" by name.
 #[pyfunction]
 #[pyo3(signature = (horizontal, vertical_a, l0, ea, w, *, raise_errors))]
 #[allow(clippy::type_complexity)]
@@ -108,7 +104,7 @@ pub(crate) fn catenary_shape<'py>(
     ea: PyReadonlyArray1<'py, f64>,
     w: PyReadonlyArray1<'py, f64>,
     raise_errors: bool,
-) -> PyResult<(Array1<'py>, Array1<'py>, Bound<'py, PyArray1<i8>>)> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (hh, va, l, e, ww) = (
         slice(&horizontal, "H")?,
         slice(&vertical_a, "V_A")?,
@@ -123,19 +119,19 @@ pub(crate) fn catenary_shape<'py>(
         span.push(s);
         height.push(h);
     })?;
-    Ok((
-        PyArray1::from_vec(py, span),
-        PyArray1::from_vec(py, height),
-        PyArray1::from_vec(py, status),
-    ))
+    let out = PyDict::new(py);
+    out.set_item("span", PyArray1::from_vec(py, span))?;
+    out.set_item("height", PyArray1::from_vec(py, height))?;
+    out.set_item("status", PyArray1::from_vec(py, status))?;
+    Ok(out)
 }
 
 /// End tensions, tangent angles and stretched length of cables under given
-/// end forces. Returns (T_A, T_B, angle_A, angle_B, stretched_length,
-/// status); without `raise_errors` a failed cable's values are NaN.
+/// end forces: "tension_a", "tension_b", "angle_a", "angle_b",
+/// "stretched_length" and "status" by name; without `raise_errors` a failed
+/// cable's values are NaN.
 #[pyfunction]
 #[pyo3(signature = (horizontal, vertical_a, l0, ea, w, *, raise_errors = true))]
-#[allow(clippy::type_complexity)]
 pub(crate) fn catenary_ends<'py>(
     py: Python<'py>,
     horizontal: PyReadonlyArray1<'py, f64>,
@@ -144,14 +140,7 @@ pub(crate) fn catenary_ends<'py>(
     ea: PyReadonlyArray1<'py, f64>,
     w: PyReadonlyArray1<'py, f64>,
     raise_errors: bool,
-) -> PyResult<(
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-    Array1<'py>,
-    Bound<'py, PyArray1<i8>>,
-)> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (hh, va, l, e, ww) = (
         slice(&horizontal, "H")?,
         slice(&vertical_a, "V_A")?,
@@ -159,51 +148,24 @@ pub(crate) fn catenary_ends<'py>(
         slice(&ea, "ea")?,
         slice(&w, "w")?,
     );
-    let n = hh.len();
-    let one = |i: usize| -> Result<[f64; 5], CableError> {
-        let f = catenary::EndForces {
-            horizontal: hh[i],
-            vertical_a: va[i],
-        };
-        let c = Cable { ea: e[i], w: ww[i] };
-        catenary::shape(f, l[i], c)?;
-        let t = catenary::end_tensions(f, l[i], c);
-        let v = [
-            t.tension_a,
-            t.tension_b,
-            t.angle_a,
-            t.angle_b,
-            catenary::stretched_length(f, l[i], c),
-        ];
-        if v.iter().all(|x| x.is_finite()) {
-            Ok(v)
-        } else {
-            Err(CableError::InvalidInput {
-                name: "H",
-                value: hh[i],
-                reason: "the end tensions or stretched length leave floating point range",
-            })
-        }
-    };
-    let rows: Vec<Result<[f64; 5], CableError>> = py.detach(|| (0..n).map(one).collect());
-    let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut i = 0;
+    let rows = py.detach(|| batch::catenary_ends_batch(hh, va, l, e, ww));
+    let n = rows.len();
+    let mut columns = [(); 5].map(|()| Vec::with_capacity(n));
     let status = each_row(py, &rows, raise_errors, |r| {
-        let v = r.copied().unwrap_or([f64::NAN; 5]);
-        for (column, x) in out.iter_mut().zip(v) {
-            column[i] = x;
+        let v = r.map_or([f64::NAN; 5], |(t, s)| {
+            [t.tension_a, t.tension_b, t.angle_a, t.angle_b, *s]
+        });
+        for (column, x) in columns.iter_mut().zip(v) {
+            column.push(x);
         }
-        i += 1;
     })?;
-    let [a, b, c, d, s] = out;
-    Ok((
-        PyArray1::from_vec(py, a),
-        PyArray1::from_vec(py, b),
-        PyArray1::from_vec(py, c),
-        PyArray1::from_vec(py, d),
-        PyArray1::from_vec(py, s),
-        PyArray1::from_vec(py, status),
-    ))
+    let out = PyDict::new(py);
+    let names = ["tension_a", "tension_b", "angle_a", "angle_b", "stretched_length"];
+    for (name, column) in names.into_iter().zip(columns) {
+        out.set_item(name, PyArray1::from_vec(py, column))?;
+    }
+    out.set_item("status", PyArray1::from_vec(py, status))?;
+    Ok(out)
 }
 
 /// Profile points (x, z) of one cable, shape (n, 2).

@@ -420,7 +420,7 @@ impl Model {
 
     /// Parameter Jacobians of equilibrium poses (n, 6) with their lengths
     /// (n, m): "matrix" (n, 6, 1 + 9 m), d pose / d parameters
-    /// (fastcable_core::sensitivity's layout). Failed rows raise
+    /// (fastcable_core::parameter_jacobian's layout). Failed rows raise
     /// (row-numbered) or, without `raise_errors`, are NaN.
     #[pyo3(signature = (poses, lengths, cable, *, tolerance = 1e-12, raise_errors = true))]
     fn parameter_jacobian<'py>(

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use fastcable_core::sensitivity::{parameter_columns, pose_parameter_jacobian, PARAMETERS_PER_CABLE};
+use fastcable_core::parameter_jacobian::{parameter_columns, pose_parameter_jacobian, PARAMETERS_PER_CABLE};
 use fastcable_core::*;
 
 fn with_pulleys(model: &Manipulator, radius: f64) -> Manipulator {
