@@ -44,7 +44,7 @@ import numpy.typing as npt
 from scipy.optimize import least_squares  # type: ignore[import-untyped]
 
 from fastcable._arrays import CableName, as_float_array, invalid
-from fastcable.manipulator import Manipulator
+from fastcable.manipulator import Manipulator, ParameterJacobian
 from fastcable.parameters import (
     general_config,
     orientation_rate,
@@ -473,12 +473,14 @@ class _Problem:
         model, lens, q = self.solve(u)
         n = len(q)
         ok = np.all(np.isfinite(q), axis=1)
-        mat = np.zeros((n, 6, 1 + 9 * model.n_cables))
+        slopes = self.slopes(u)
+        columns = np.zeros((n, 6, len(slopes)))
         if np.any(ok):
             jac = model.parameter_jacobian(q[ok], lens[ok], self.cable, on_error="mask")
-            mat[ok] = np.nan_to_num(jac.matrix)
+            finite = ParameterJacobian.from_matrix(np.nan_to_num(jac.matrix), single=False)
+            columns[ok] = parameter_columns(finite, self.layout, model)
         # d pose / d value of each unknown, times d value / d u
-        dq = parameter_columns(mat, self.layout, model) * self.slopes(u)[None, None, :]
+        dq = columns * slopes[None, None, :]
         rows = [dq[:, :3, :] * self.wts[:, None, None]]
         if self.full:
             rows.append(

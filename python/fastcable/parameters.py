@@ -22,7 +22,7 @@ import numpy.typing as npt
 from fastcable._arrays import invalid
 
 if TYPE_CHECKING:
-    from fastcable.manipulator import Manipulator
+    from fastcable.manipulator import Manipulator, ParameterJacobian
 
 __all__ = [
     "Layout",
@@ -125,28 +125,28 @@ def parameter_labels(layout: Layout) -> list[str]:
     return labels
 
 
-def parameter_columns(matrix: Float, layout: Layout, model: Manipulator) -> Float:
+def parameter_columns(jacobian: ParameterJacobian, layout: Layout, model: Manipulator) -> Float:
     """The columns of named parameters, (n, 6, k), from the core's parameter
-    Jacobian ``matrix`` (n, 6, 1 + 9 m) (:class:`fastcable.ParameterJacobian`'s
-    layout): d pose per unit of each scalar (kg, N/m, N, m). A global ``"w"``
-    or ``"ea"`` is one factor on every cable's value, so per unit of their
-    mean each cable's moves by its value over the mean."""
-    n = matrix.shape[0]
-    per = matrix[:, :, 1:].reshape(n, 6, model.n_cables, 9)
+    Jacobian of n poses: d pose per unit of each scalar (kg, N/m, N, m). A
+    global ``"w"`` or ``"ea"`` is one factor on every cable's value, so per
+    unit of their mean each cable's moves by its value over the mean."""
+    n = len(jacobian.mass)
     cols = []
     for name, size, _ in layout:
         if name == "mass":
-            cols.append(matrix[:, :, :1])
+            cols.append(jacobian.mass[:, :, None])
         elif name in ("w", "ea"):
             v = model.w if name == "w" else model.ea
-            block = per[:, :, :, 1 if name == "w" else 2] * (v / np.mean(v))
+            block = (jacobian.w if name == "w" else jacobian.ea) * (v / np.mean(v))
             cols.append(block.sum(axis=2, keepdims=True))
-        elif name in ("w_per_cable", "ea_per_cable"):
-            cols.append(per[:, :, :, 1 if name == "w_per_cable" else 2])
+        elif name == "w_per_cable":
+            cols.append(jacobian.w)
+        elif name == "ea_per_cable":
+            cols.append(jacobian.ea)
         elif name == "length_offsets":
-            cols.append(per[:, :, :, 0])
+            cols.append(jacobian.lengths)
         else:
-            block = per[:, :, :, 3:6] if name == "anchors" else per[:, :, :, 6:9]
+            block = jacobian.anchors if name == "anchors" else jacobian.attachments
             cols.append(block.reshape(n, 6, size))
     out: Float = np.concatenate(cols, axis=2)
     return out

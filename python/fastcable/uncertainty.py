@@ -376,7 +376,7 @@ def sensitivity(
     lengths = robot.ik(q, cable).lengths
     # the nominal robot reaches the targets: its parameter Jacobian there,
     # the angles' rates turned into the rotation vector's
-    dq = parameter_columns(robot.parameter_jacobian(q, lengths, cable).matrix, layout, robot)
+    dq = parameter_columns(robot.parameter_jacobian(q, lengths, cable), layout, robot)
     jac = np.concatenate(
         [dq[:, :3, :], np.einsum("nij,njk->nik", orientation_rate(q, q), dq[:, 3:, :])], axis=1
     )
