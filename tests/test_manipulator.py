@@ -1119,3 +1119,28 @@ def test_fk_tolerance_is_the_pose_accuracy(name, cable):
     for loose, tighter in itertools.pairwise(runs):
         assert np.all(tighter.iterations >= loose.iterations)
     assert runs[0].iterations.mean() < runs[-1].iterations.mean()
+
+
+def test_loaded_lengths_hold_a_payload_as_a_heavier_platform() -> None:
+    """A downward force of dm g at the platform's origin (its centre of
+    mass) is a heavier platform: the loaded IK is the IK of that robot; no
+    wrench is the plain IK; a bad row is named."""
+    robot = fc.fast_model()
+    q = np.array([[0.3, -0.2, 8.6, 0.01, -0.02, 0.0], [1.0, 0.5, 9.0, 0.0, 0.03, -0.01]])
+    plain = robot.ik(q, "catenary").lengths
+    np.testing.assert_array_equal(robot.loaded_lengths(q, np.zeros((2, 6))), plain)
+    dm = 40.0
+    payload = np.tile([0.0, 0.0, -dm * robot.gravity, 0.0, 0.0, 0.0], (2, 1))
+    heavier = fc.fast_model(mass=robot.mass + dm).ik(q, "catenary").lengths
+    loaded = robot.loaded_lengths(q, payload)
+    np.testing.assert_allclose(loaded, heavier, rtol=0, atol=1e-9)
+    assert np.all(loaded < plain)  # tauter cables: more stretch, less sag, shorter l0
+    np.testing.assert_array_equal(robot.loaded_lengths(q[1], payload[1]), loaded[1])
+    # a lift of twice the weight asks every cable to push
+    lift = np.tile([0.0, 0.0, 2.0 * robot.weight, 0.0, 0.0, 0.0], (2, 1))
+    lift[0] = 0.0
+    with pytest.raises(fc.SlackCableError) as err:
+        robot.loaded_lengths(q, lift)
+    assert err.value.row == 1
+    with pytest.raises(ValueError, match="wrenches"):
+        robot.loaded_lengths(q, payload[:1])

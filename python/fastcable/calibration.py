@@ -306,7 +306,7 @@ def calibrate(
     estimates: dict[str, Any] = {}
     std: dict[str, Any] = {}
     identifiable: dict[str, npt.NDArray[np.bool_]] = {}
-    base = {"anchors": robot.towers, "attachments": robot.attachments, "length_offsets": 0.0}
+    base = {"anchors": robot.anchors, "attachments": robot.attachments, "length_offsets": 0.0}
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
     at = 0
     for name, size, shape in layout:
@@ -440,7 +440,7 @@ class _Problem:
                 mass=d.get("mass"),
                 w=d.get("w", d.get("w_per_cable")),
                 ea=d.get("ea", d.get("ea_per_cable")),
-                anchors=robot.towers + d["anchors"] if "anchors" in d else None,
+                anchors=robot.anchors + d["anchors"] if "anchors" in d else None,
                 attachments=robot.attachments + d["attachments"] if "attachments" in d else None,
             )
         )

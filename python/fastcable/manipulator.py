@@ -376,7 +376,7 @@ class Manipulator:
         self.ground = r.ground
         self.inertia = r.inertia
         self.damping = r.damping
-        arrays = (self.towers, self.attachments, self.platform_points, self.attachment)
+        arrays = (self.anchors, self.attachments, self.platform_points, self.attachment)
         limits = (self.tension_min, self.tension_max, self.pulley_radius)
         for a in (*arrays, self.ea, self.w, *limits, self.home, self.damping):
             a.flags.writeable = False
@@ -384,7 +384,7 @@ class Manipulator:
             self.inertia.flags.writeable = False
         try:
             self._core = _core.Model(
-                np.require(self.towers, requirements=["C", "A"]),
+                np.require(self.anchors, requirements=["C", "A"]),
                 np.require(self.attachments, requirements=["C", "A"]),
                 self.ea.tolist(),
                 self.w.tolist(),

@@ -54,7 +54,7 @@ def general_config(
     m = robot.n_cables
     w_ = robot.w if w is None else np.broadcast_to(w, (m,))
     ea_ = robot.ea if ea is None else np.broadcast_to(ea, (m,))
-    b = robot.towers if anchors is None else anchors
+    b = robot.anchors if anchors is None else anchors
     a = robot.attachments if attachments is None else attachments
     cables: list[dict[str, Any]] = []
     for i in range(m):

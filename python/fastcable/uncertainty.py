@@ -111,7 +111,7 @@ def perturbed(robot: Manipulator, changes: Mapping[str, Any]) -> tuple[Manipulat
             ea=scaled("ea", robot.ea),
             anchors=None
             if "anchors" not in changes
-            else robot.towers + np.asarray(changes["anchors"], dtype=np.float64),
+            else robot.anchors + np.asarray(changes["anchors"], dtype=np.float64),
             attachments=None
             if "attachments" not in changes
             else robot.attachments + np.asarray(changes["attachments"], dtype=np.float64),
@@ -242,7 +242,7 @@ def synthetic_measurements(
         "mass": truth.mass,
         "w": float(truth.w[0]),
         "ea": float(truth.ea[0]),
-        "anchors": truth.towers,
+        "anchors": truth.anchors,
         "attachments": truth.attachments,
         "length_offsets": offsets,
     }

@@ -38,8 +38,8 @@ def frame_box(robot: Manipulator) -> tuple[Float, Float]:
     to the nearest anchor horizontally, from a third of that below the home
     height up to 0.9 of the way to the anchors' lowest top."""
     home = np.asarray(robot.home[:3], dtype=np.float64)
-    reach_xy = 0.9 * float(np.min(np.hypot(*(robot.towers[:, :2] - home[:2]).T)))
-    top = home[2] + 0.9 * (float(robot.towers[:, 2].min()) - home[2])
+    reach_xy = 0.9 * float(np.min(np.hypot(*(robot.anchors[:, :2] - home[:2]).T)))
+    top = home[2] + 0.9 * (float(robot.anchors[:, 2].min()) - home[2])
     lo = np.array([home[0] - reach_xy, home[1] - reach_xy, home[2] - reach_xy / 3])
     hi = np.array([home[0] + reach_xy, home[1] + reach_xy, top])
     return lo, hi

@@ -355,7 +355,7 @@ def plot_cable_profiles(result: StudyResult, path: Path, *, exaggeration: float 
         for k, (label, pose) in enumerate(poses):
             a = ax[k]
             ik = robot.ik(np.array(pose), cable="catenary")
-            z_a = robot.towers[:, 2] - ik.height
+            z_a = robot.anchors[:, 2] - ik.height
             keys = [
                 (round(float(ik.span[j]), 4), round(float(ik.height[j]), 4))
                 for j in range(robot.n_cables)

@@ -219,7 +219,7 @@ def _cable_weight_ratio(robot: Manipulator) -> float:
     q = robot.home
     rot = Rotation.from_euler("ZYX", q[5:2:-1]).as_matrix()
     points = robot.attachments @ rot.T + q[:3]
-    chords = np.linalg.norm(robot.towers - points, axis=1)
+    chords = np.linalg.norm(robot.anchors - points, axis=1)
     return float(np.sum(robot.w * chords) / robot.weight)
 
 
