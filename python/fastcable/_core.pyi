@@ -33,6 +33,7 @@ __all__ = [
     "catenary_forces_one",
     "catenary_profile",
     "catenary_shape",
+    "model_from_toml",
     "modes",
     "modes_pose",
     "simulate_batch",
@@ -408,6 +409,7 @@ class Simulator:
     @property
     def violation(self) -> tuple[float, int, float] | None: ...
 
+def model_from_toml(text: str) -> Model: ...
 def simulate_batch(
     models: list[Model],
     cable: str,

@@ -44,6 +44,7 @@ pub mod line;
 mod lp;
 mod margin_lp;
 pub mod model;
+pub mod model_file;
 pub mod options;
 pub mod parameter_jacobian;
 pub mod pose;

@@ -108,33 +108,8 @@ pub struct Manipulator {
     force_scale: f64,
 }
 
-/// The FAST 40 m similarity model of the paper's Table 1.
-pub mod fast {
-    /// Platform radius r_a (m).
-    pub const PLATFORM_RADIUS_M: f64 = 0.5;
-    /// Radius of the tower circle r_b (m).
-    pub const TOWER_RADIUS_M: f64 = 20.0;
-    /// Tower height (m).
-    pub const TOWER_HEIGHT_M: f64 = 18.0;
-    /// Cable diameter (m).
-    pub const CABLE_DIAMETER_M: f64 = 0.008;
-    /// Cable linear density per unstrained metre (kg/m).
-    pub const CABLE_DENSITY_KG_PER_M: f64 = 0.5145;
-    /// Platform mass (kg).
-    pub const PLATFORM_MASS_KG: f64 = 213.0;
-    /// Platform inertia about its centre of mass, [Ixx, Iyy, Izz] (kg m^2).
-    /// The paper gives none: an assumption, a thin uniform disc of radius
-    /// r_a and the platform's mass, diag(m r^2/4, m r^2/4, m r^2/2).
-    pub const PLATFORM_INERTIA_KG_M2: [f64; 3] = [13.3125, 13.3125, 26.625];
-    /// Young's modulus of the cable (Pa).
-    pub const YOUNGS_MODULUS_PA: f64 = 1.6e11;
-    /// Standard gravity (m/s^2).
-    pub const GRAVITY_M_PER_S2: f64 = 9.81;
-    /// Height of the ground (the reflector's bottom, the frame origin) (m).
-    pub const GROUND_Z_M: f64 = 0.0;
-    /// FK's default starting pose: above the lowest point of the workspace (m, rad).
-    pub const HOME_POSE: [f64; 6] = [0.0, 0.0, 8.9, 0.0, 0.0, 0.0];
-}
+/// The shipped FAST 40 m model file (the Python package's data).
+const FAST_40M: &str = include_str!("../../../python/fastcable/data/models/fast-40m.toml");
 
 impl Manipulator {
     /// A robot from its cables, listed in order.
@@ -227,42 +202,15 @@ impl Manipulator {
         .with_statics())
     }
 
-    /// The FAST 40 m similarity model (Table 1) with its geometry of eqs. 18-19.
+    /// The FAST 40 m similarity model (Table 1) with its geometry of eqs.
+    /// 18-19: the shipped model file `fast-40m.toml`, the Python package's
+    /// own, read by [`crate::model_file`].
     #[must_use]
+    // The file is the package's, checked by the tests of both languages:
+    // it reads, or nothing builds.
+    #[allow(clippy::expect_used)]
     pub fn fast() -> Self {
-        use fast::*;
-        use std::f64::consts::PI;
-        let ea = YOUNGS_MODULUS_PA * PI * CABLE_DIAMETER_M * CABLE_DIAMETER_M / 4.0;
-        let cable = Cable {
-            ea,
-            w: CABLE_DENSITY_KG_PER_M * GRAVITY_M_PER_S2,
-        };
-        let cables: Vec<CableSpec> = (0..MIN_CABLES)
-            .map(|i| {
-                let a = i as f64 * PI / 3.0;
-                // Cable i (0-based) holds platform point j = i / 2 + 1 (eq. 19).
-                let j = i / 2 + 1;
-                let b = (4 * j - 3) as f64 * PI / 6.0;
-                CableSpec::new(
-                    [TOWER_RADIUS_M * a.cos(), TOWER_RADIUS_M * a.sin(), TOWER_HEIGHT_M],
-                    [PLATFORM_RADIUS_M * b.cos(), PLATFORM_RADIUS_M * b.sin(), 0.0],
-                    cable,
-                )
-            })
-            .collect();
-        Self {
-            platform_scale: platform_scale(&cables),
-            cables,
-            mass: PLATFORM_MASS_KG,
-            inertia: Some(Matrix3::from_diagonal(&Vector3::from(PLATFORM_INERTIA_KG_M2))),
-            gravity: GRAVITY_M_PER_S2,
-            home: HOME_POSE,
-            ground: GROUND_Z_M,
-            external: Vector6::zeros(),
-            required: Vector6::zeros(),
-            force_scale: 0.0,
-        }
-        .with_statics()
+        crate::model_file::from_toml(FAST_40M).expect("the shipped fast-40m.toml reads")
     }
 
     /// The cables, in order.

@@ -32,6 +32,7 @@ fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .into_iter()
             .collect::<std::collections::HashMap<i8, &str>>(),
     )?;
+    m.add_function(wrap_pyfunction!(build::model_from_toml, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces_one, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_shape, m)?)?;
