@@ -11,6 +11,8 @@
 //! * [`pulley`]: the exit point and wrap of a cable over a pulley;
 //! * [`model`]: the immutable robot ([`Manipulator`], FAST's Table 1 via
 //!   [`Manipulator::fast`]);
+//! * [`model_file`]: model files (TOML) read into models, the shipped
+//!   ones among them;
 //! * [`geometry`]: where each cable runs at a pose;
 //! * [`force`]: the cable laws (one cable's pull and its derivative);
 //! * [`statics`]: wrench matrix, required wrench, tensions, pose Jacobian;
