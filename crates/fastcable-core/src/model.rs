@@ -108,9 +108,6 @@ pub struct Manipulator {
     force_scale: f64,
 }
 
-/// The shipped FAST 40 m model file (the Python package's data).
-const FAST_40M: &str = include_str!("../../../python/fastcable/data/models/fast-40m.toml");
-
 impl Manipulator {
     /// A robot from its cables, listed in order.
     ///
@@ -200,17 +197,6 @@ impl Manipulator {
             force_scale: 0.0,
         }
         .with_statics())
-    }
-
-    /// The FAST 40 m similarity model (Table 1) with its geometry of eqs.
-    /// 18-19: the shipped model file `fast-40m.toml`, the Python package's
-    /// own, read by [`crate::model_file`].
-    #[must_use]
-    // The file is the package's, checked by the tests of both languages:
-    // it reads, or nothing builds.
-    #[allow(clippy::expect_used)]
-    pub fn fast() -> Self {
-        crate::model_file::from_toml(FAST_40M).expect("the shipped fast-40m.toml reads")
     }
 
     /// The cables, in order.

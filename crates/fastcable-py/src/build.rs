@@ -106,13 +106,3 @@ pub(crate) fn manipulator(
         .map_err(Failure::Core)?;
     Ok(inner)
 }
-
-/// A model file's text read by the core's own reader
-/// (`fastcable_core::model_file`): the Rust side of the shipped models,
-/// which the tests hold to the Python package's reading of the same files.
-#[pyfunction]
-pub(crate) fn model_from_toml(text: &str) -> PyResult<crate::model::Model> {
-    fastcable_core::model_file::from_toml(text)
-        .map(crate::model::Model::wrap)
-        .map_err(|e| PyValueError::new_err(e.to_string()))
-}

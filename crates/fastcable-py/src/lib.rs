@@ -11,6 +11,7 @@ mod build;
 mod catenary;
 mod errors;
 mod model;
+mod model_file;
 mod modes;
 mod options;
 mod pose;
@@ -32,7 +33,7 @@ fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .into_iter()
             .collect::<std::collections::HashMap<i8, &str>>(),
     )?;
-    m.add_function(wrap_pyfunction!(build::model_from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(model_file::model_from_toml, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces_one, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_shape, m)?)?;
