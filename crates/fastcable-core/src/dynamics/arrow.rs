@@ -255,39 +255,54 @@ impl Arrow {
     }
 
     /// Solves (K - sigma M) x = b in place with `f` = [`Arrow::factor`]'s.
+    ///
+    /// Each sweep along a chain is a chain of dependent 3x3 products; the
+    /// chains are independent, so the sweeps take them in lockstep, node by
+    /// node, and the processor overlaps their latencies.
     pub(crate) fn solve(&self, f: &Factor, b: &mut [f64]) {
-        let mut rh = if self.hub.is_some() {
+        let hub = self.hub.is_some();
+        let offsets: Vec<usize> = self.offsets().collect();
+        let longest = self.chains.iter().map(Chain::len).max().unwrap_or(0);
+        // Eliminate each chain from its fixed end towards the platform:
+        // y_k = b_k - G_k y_(k+1), node k at depth n - 1 - k.
+        for depth in 1..longest {
+            for ((c, gain), &at) in self.chains.iter().zip(&f.gains).zip(&offsets) {
+                let n = c.len();
+                if depth < n {
+                    let k = n - 1 - depth;
+                    let y = v3(b, at + 3 * k) - gain[k] * v3(b, at + 3 * k + 3);
+                    put3(b, at + 3 * k, &y);
+                }
+            }
+        }
+        let mut rh = if hub {
             Vector6::from_column_slice(&b[..6])
         } else {
             Vector6::zeros()
         };
-        // Eliminate each chain from its fixed end towards the platform.
-        let chains = self.chains.iter().zip(&f.gains).zip(&f.hub_gains);
-        for (((c, gain), hub_gain), at) in chains.zip(self.offsets()) {
-            let mut next = v3(b, at + 3 * (c.len() - 1));
-            for k in (0..c.len() - 1).rev() {
-                next = v3(b, at + 3 * k) - gain[k] * next;
-                put3(b, at + 3 * k, &next);
-            }
-            if self.hub.is_some() {
-                rh -= hub_gain.tr_mul(&next);
+        if hub {
+            for (hub_gain, &at) in f.hub_gains.iter().zip(&offsets) {
+                rh -= hub_gain.tr_mul(&v3(b, at));
             }
         }
         let xh = f.schur * rh;
-        if self.hub.is_some() {
+        if hub {
             b[..6].copy_from_slice(xh.as_slice());
         }
         // x_k = D_k^-1 y_k - G_{k-1}^T x_{k-1}, as D_k^-1 U_{k-1}^T = G_{k-1}^T.
-        let chains = self.chains.iter().zip(&f.inverses).zip(&f.gains).zip(&f.hub_gains);
-        for ((((c, inv), gain), hub_gain), at) in chains.zip(self.offsets()) {
-            let mut prev = inv[0] * v3(b, at);
-            if self.hub.is_some() {
-                prev -= hub_gain * xh;
+        for ((inv, hub_gain), &at) in f.inverses.iter().zip(&f.hub_gains).zip(&offsets) {
+            let mut x0 = inv[0] * v3(b, at);
+            if hub {
+                x0 -= hub_gain * xh;
             }
-            put3(b, at, &prev);
-            for k in 1..c.len() {
-                prev = inv[k] * v3(b, at + 3 * k) - gain[k - 1].tr_mul(&prev);
-                put3(b, at + 3 * k, &prev);
+            put3(b, at, &x0);
+        }
+        for k in 1..longest {
+            for (((c, inv), gain), &at) in self.chains.iter().zip(&f.inverses).zip(&f.gains).zip(&offsets) {
+                if k < c.len() {
+                    let x = inv[k] * v3(b, at + 3 * k) - gain[k - 1].tr_mul(&v3(b, at + 3 * k - 3));
+                    put3(b, at + 3 * k, &x);
+                }
             }
         }
     }

@@ -153,6 +153,14 @@ pub struct Simulation {
     /// The factors of the two substep sizes' tangents.
     factors: [Factor; 2],
     energy: f64,
+    /// The size of the last step taken and its substeps' displacements: a
+    /// step of the same size starts each substep's Newton iteration there,
+    /// as successive steps' substeps move alike.
+    taken_stages: Option<(f64, Vec<Vec<f64>>)>,
+    /// The substeps' displacements of the step being tried.
+    stages: Vec<Vec<f64>>,
+    /// The size and the error estimate of the last step taken.
+    last_error: Option<(f64, f64)>,
 }
 
 impl Simulation {
@@ -241,6 +249,9 @@ impl Simulation {
             factored: None,
             iterations: 0,
             energy: 0.0,
+            taken_stages: None,
+            stages: Vec::new(),
+            last_error: None,
         };
         let lengths = sim.lengths.clone();
         let wrench = sim.wrench;
@@ -398,7 +409,17 @@ impl Simulation {
                     (self.lengths, self.wrench) = at(t_next);
                     self.steps += 1;
                     taken += 1;
-                    let grow = if err > 0.0 { 0.9 * err.powf(-0.2) } else { 2.0 };
+                    self.taken_stages = Some((h, std::mem::take(&mut self.stages)));
+                    // The next step grows only as far as both this step's
+                    // error and the last one's, scaled to this size, allow:
+                    // an oscillation's error estimate passes near zero, and
+                    // a step grown on that alone is rejected.
+                    let judged = match self.last_error {
+                        Some((h0, e0)) => err.max(e0 * (h / h0).powi(5)),
+                        None => err,
+                    };
+                    self.last_error = Some((h, err));
+                    let grow = if judged > 0.0 { 0.9 * judged.powf(-0.2) } else { 2.0 };
                     // A step that would grow by less than a fifth keeps its
                     // size, and its factors.
                     self.h = if (1.0..1.2).contains(&grow) && self.factored == Some(h) {
@@ -547,7 +568,15 @@ impl Simulation {
                 at(t0 + tau * h)
             };
             let from = state.as_ref().unwrap_or(&start);
-            let (next, delta) = self.trapezoid(from, g * h, usize::from(g < 0.0), &l, &w)?;
+            let guess = match &self.taken_stages {
+                Some((last, stages)) if *last == h => stages.get(k).cloned(),
+                _ => None,
+            };
+            let (next, delta) = self.trapezoid(from, g * h, usize::from(g < 0.0), &l, &w, guess.as_deref())?;
+            if k == 0 {
+                self.stages.clear();
+            }
+            self.stages.push(delta.clone());
             for (m, d) in moved.iter_mut().zip(&delta) {
                 *m += d;
             }
@@ -614,19 +643,25 @@ impl Simulation {
         which: usize,
         lengths: &[f64],
         wrench: &Vector6<f64>,
+        guess: Option<&[f64]>,
     ) -> Result<(State, Vec<f64>)> {
         let dim = from.vel.len();
         let scale = self.model.platform_scale();
         let (v0, a0) = (&from.vel, &from.acc);
-        // Predictor: the acceleration changing at the last step's rate.
+        // Predictor: this substep's displacement in the last step of the
+        // same size; else the acceleration changing at the last substep's
+        // rate.
         let jerk = if self.jerk.len() == dim {
             &self.jerk[..]
         } else {
             &[][..]
         };
-        let mut delta: Vec<f64> = (0..dim)
-            .map(|i| h * v0[i] + 0.5 * h * h * a0[i] + 0.25 * h * h * h * jerk.get(i).copied().unwrap_or(0.0))
-            .collect();
+        let mut delta: Vec<f64> = match guess {
+            Some(g) if g.len() == dim => g.to_vec(),
+            _ => (0..dim)
+                .map(|i| h * v0[i] + 0.5 * h * h * a0[i] + 0.25 * h * h * h * jerk.get(i).copied().unwrap_or(0.0))
+                .collect(),
+        };
         let mut a1 = vec![0.0; dim];
         let mut v1 = vec![0.0; dim];
         let mut d = vec![0.0; dim];
@@ -653,18 +688,16 @@ impl Simulation {
                 self.lin.arrow.factor_only(-c, &mut self.factors[which])?;
             }
             self.lin.arrow.solve(&self.factors[which], &mut d);
-            let mut worst: f64 = 0.0;
-            for i in 0..dim {
-                delta[i] += d[i];
-                let w = if (3..6).contains(&i) { scale } else { 1.0 };
-                worst = worst.max(d[i].abs() * w / (self.opts.atol + self.opts.rtol * delta[i].abs() * w));
+            for (x, dx) in delta.iter_mut().zip(&d) {
+                *x += dx;
             }
+            let worst = correction_size(&d, &delta, self.opts.atol, self.opts.rtol, scale);
             place(&mut body, &from.body, &delta, &d);
             // Converged when what is left, estimated from the contraction
-            // of the corrections, is a thousandth of the tolerance.
+            // of the corrections, is a small part of the tolerance.
             let rate = worst / last;
             last = worst;
-            if worst <= 1e-3 || (iteration > 0 && rate < 0.5 && rate / (1.0 - rate) * worst <= 1e-3) {
+            if worst <= NEWTON || (iteration > 0 && rate < 0.5 && rate / (1.0 - rate) * worst <= NEWTON) {
                 for i in 0..dim {
                     a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
                     v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
@@ -882,6 +915,11 @@ impl Simulation {
     }
 }
 
+/// A substep's Newton iteration stops when what is left of its correction
+/// (estimated from the contraction of the corrections) is this fraction of
+/// the local error tolerance.
+const NEWTON: f64 = 1e-2;
+
 /// Suzuki's fourth-order composition of a symmetric one-step rule: steps
 /// of g h, g h, (1 - 4 g) h, g h, g h with g = 1 / (4 - 4^(1/3)).
 const SUZUKI: [f64; 5] = {
@@ -1007,6 +1045,46 @@ fn place(body: &mut Body, from: &Body, delta: &[f64], d: &[f64]) {
             *rotation = turn(r0);
         }
         _ => {}
+    }
+}
+
+/// The size of a correction `d` to the displacement `x` against the
+/// tolerance: the largest |d_i| w_i / (atol + rtol |x_i| w_i), w_i the
+/// platform's scale on its rotation (coordinates 3..6) and 1 elsewhere;
+/// infinite where `d` is not finite.
+///
+/// Four independent lanes, so that the reduction over thousands of
+/// coordinates is not one chain of dependent maxima.
+fn correction_size(d: &[f64], x: &[f64], atol: f64, rtol: f64, scale: f64) -> f64 {
+    let ratio = |d: f64, x: f64, w: f64| d.abs() * w / (atol + rtol * x.abs() * w);
+    let head = d.len().min(6);
+    let mut worst = [0.0_f64; 4];
+    let mut sum = [0.0_f64; 4];
+    for i in 0..head {
+        let r = ratio(d[i], x[i], if i >= 3 { scale } else { 1.0 });
+        worst[0] = worst[0].max(r);
+        sum[0] += r;
+    }
+    let (d, x) = (&d[head..], &x[head..]);
+    let (dc, xc) = (d.chunks_exact(4), x.chunks_exact(4));
+    let (dr, xr) = (dc.remainder(), xc.remainder());
+    for (dk, xk) in dc.zip(xc) {
+        for l in 0..4 {
+            let r = ratio(dk[l], xk[l], 1.0);
+            worst[l] = worst[l].max(r);
+            sum[l] += r;
+        }
+    }
+    for (l, (&dk, &xk)) in dr.iter().zip(xr).enumerate() {
+        let r = ratio(dk, xk, 1.0);
+        worst[l] = worst[l].max(r);
+        sum[l] += r;
+    }
+    // f64::max passes over a NaN; the sums do not.
+    if sum.iter().sum::<f64>().is_finite() {
+        worst.iter().fold(0.0, |a, &b| a.max(b))
+    } else {
+        f64::INFINITY
     }
 }
 
