@@ -110,15 +110,16 @@ fn segment(lower: &Vector3<f64>, upper: &Vector3<f64>, c: &LumpedCable, s: usize
     }
 }
 
-/// A segment's pull alone, its stiffness left out.
-fn pull(lower: &Vector3<f64>, upper: &Vector3<f64>, c: &LumpedCable, s: usize) -> Segment {
+/// A segment's pull alone, its stiffness left out; `axial` is EA / l_s.
+/// One square root and one division: the forces of every Newton iteration
+/// come from here.
+fn pull(lower: &Vector3<f64>, upper: &Vector3<f64>, ls: f64, axial: f64) -> Segment {
     let d = upper - lower;
     let l = d.norm();
-    let ls = c.length_of(s);
     let stretch = l - ls;
     Segment {
-        unit: if l > 0.0 { d / l } else { Vector3::z() },
-        tension: if stretch > 0.0 { c.ea / ls * stretch } else { 0.0 },
+        unit: if l > 0.0 { d * (1.0 / l) } else { Vector3::z() },
+        tension: if stretch > 0.0 { axial * stretch } else { 0.0 },
         stiffness: Matrix3::zeros(),
         energy: 0.0,
     }
@@ -229,11 +230,14 @@ impl Lumped {
             let (a, r) = self.end(i);
             let mut lower = a;
             let mut first = None;
+            let (axial, axial_last) = (c.ea / c.segment, c.ea / c.last);
             for (s, p) in c.nodes.iter().chain(std::iter::once(&c.fixed)).enumerate() {
                 let seg = if tangent {
                     segment(&lower, p, c, s, stiffen)
+                } else if s < n {
+                    pull(&lower, p, c.segment, axial)
                 } else {
-                    pull(&lower, p, c, s)
+                    pull(&lower, p, c.last, axial_last)
                 };
                 if seg.tension < out.least.0 {
                     out.least = (seg.tension, i);

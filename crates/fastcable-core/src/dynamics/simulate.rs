@@ -161,6 +161,8 @@ pub struct Simulation {
     stages: Vec<Vec<f64>>,
     /// The size and the error estimate of the last step taken.
     last_error: Option<(f64, f64)>,
+    /// Newton's contraction at the last substep, as eta = rate / (1 - rate).
+    contraction: f64,
 }
 
 impl Simulation {
@@ -252,6 +254,7 @@ impl Simulation {
             taken_stages: None,
             stages: Vec::new(),
             last_error: None,
+            contraction: 1.0,
         };
         let lengths = sim.lengths.clone();
         let wrench = sim.wrench;
@@ -697,7 +700,20 @@ impl Simulation {
             // of the corrections, is a small part of the tolerance.
             let rate = worst / last;
             last = worst;
-            if worst <= NEWTON || (iteration > 0 && rate < 0.5 && rate / (1.0 - rate) * worst <= NEWTON) {
+            // What is left after this correction: eta |d| with eta =
+            // rate / (1 - rate) from this substep's contraction, or at the
+            // first iteration from the last substep's (Hairer and Wanner,
+            // Solving ODEs II, IV.8), which its power 0.8 lets grow, so that
+            // a substep that stops at once is followed by one that measures.
+            let eta = if iteration == 0 {
+                self.contraction.max(f64::EPSILON).powf(0.8)
+            } else if rate < 1.0 {
+                rate / (1.0 - rate)
+            } else {
+                f64::INFINITY
+            };
+            if worst <= NEWTON || eta * worst <= NEWTON {
+                self.contraction = eta;
                 for i in 0..dim {
                     a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
                     v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
