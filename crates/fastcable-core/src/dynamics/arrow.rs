@@ -120,6 +120,27 @@ impl Arrow {
         }
     }
 
+    /// `out += M x`.
+    pub(crate) fn add_mass_times(&self, x: &[f64], out: &mut [f64]) {
+        if let Some((_, m)) = &self.hub {
+            let y = m * Vector6::from_column_slice(&x[..6]);
+            for (o, v) in out[..6].iter_mut().zip(y.iter()) {
+                *o += v;
+            }
+        }
+        let mut at = self.hub_dim();
+        for c in &self.chains {
+            let n = 3 * c.len();
+            let (xs, os) = (&x[at..at + n], &mut out[at..at + n]);
+            for ((o3, x3), &m) in os.chunks_exact_mut(3).zip(xs.chunks_exact(3)).zip(&c.mass) {
+                for (o, v) in o3.iter_mut().zip(x3) {
+                    *o += m * v;
+                }
+            }
+            at += n;
+        }
+    }
+
     /// K and M as dense matrices (for small systems and for tests).
     pub(crate) fn dense(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = self.dim();

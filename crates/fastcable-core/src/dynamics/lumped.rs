@@ -110,18 +110,18 @@ fn segment(lower: &Vector3<f64>, upper: &Vector3<f64>, c: &LumpedCable, s: usize
     }
 }
 
-/// A segment's pull alone, its stiffness left out; `axial` is EA / l_s.
-/// One square root and one division: the forces of every Newton iteration
-/// come from here.
-fn pull(lower: &Vector3<f64>, upper: &Vector3<f64>, ls: f64, axial: f64) -> Segment {
+/// A segment's pull T u (N) on its upper end, u the unit vector from
+/// `lower` to `upper`, and its tension T; `axial` is EA / l_s. No pull
+/// when slack.
+fn pull(lower: &Vector3<f64>, upper: &Vector3<f64>, ls: f64, axial: f64) -> (Vector3<f64>, f64) {
     let d = upper - lower;
     let l = d.norm();
     let stretch = l - ls;
-    Segment {
-        unit: if l > 0.0 { d * (1.0 / l) } else { Vector3::z() },
-        tension: if stretch > 0.0 { axial * stretch } else { 0.0 },
-        stiffness: Matrix3::zeros(),
-        energy: 0.0,
+    if stretch > 0.0 {
+        let t = axial * stretch;
+        (d * (t / l), t)
+    } else {
+        (Vector3::zeros(), 0.0)
     }
 }
 
@@ -135,6 +135,35 @@ pub(crate) struct Linearised {
 }
 
 impl LumpedCable {
+    /// The gradient of the energy in this cable's nodes (`grad`, 3 per
+    /// node), its lower end at `a`: each node's pull from the segment below
+    /// less that from the one above, and its weight under gravity `g`.
+    /// Returns the first segment's pull (towards node 0) and the lowest
+    /// tension. Each node is written once, in one pass: the forces of every
+    /// Newton iteration come from here.
+    fn pulls(&self, a: &Vector3<f64>, g: f64, grad: &mut [f64]) -> (Vector3<f64>, f64) {
+        let n = self.nodes.len();
+        let axial = self.ea / self.segment;
+        let weight = Vector3::z() * (self.node_mass * g);
+        let Some(node0) = self.nodes.first() else {
+            return pull(a, &self.fixed, self.last, self.ea / self.last);
+        };
+        let (first, mut least) = pull(a, node0, self.segment, axial);
+        let mut below = first;
+        for (k, out) in grad.chunks_exact_mut(3).enumerate().take(n) {
+            let (above, t) = if k + 1 < n {
+                pull(&self.nodes[k], &self.nodes[k + 1], self.segment, axial)
+            } else {
+                pull(&self.nodes[k], &self.fixed, self.last, self.ea / self.last)
+            };
+            least = least.min(t);
+            let gk = below - above + weight;
+            out.copy_from_slice(gk.as_slice());
+            below = above;
+        }
+        (first, least)
+    }
+
     /// The unstrained length of segment `s` (0 at the platform end).
     fn length_of(&self, s: usize) -> f64 {
         if s == self.nodes.len() {
@@ -228,17 +257,21 @@ impl Lumped {
             chain.mass.clear();
             chain.mass.resize(n, c.node_mass);
             let (a, r) = self.end(i);
+            let mut first_pull = None;
+            if !tangent {
+                let (first, least) = c.pulls(&a, g, &mut out.gradient[at..at + 3 * n]);
+                if least < out.least.0 {
+                    out.least = (least, i);
+                }
+                first_pull = Some(first);
+            }
             let mut lower = a;
             let mut first = None;
-            let (axial, axial_last) = (c.ea / c.segment, c.ea / c.last);
             for (s, p) in c.nodes.iter().chain(std::iter::once(&c.fixed)).enumerate() {
-                let seg = if tangent {
-                    segment(&lower, p, c, s, stiffen)
-                } else if s < n {
-                    pull(&lower, p, c.segment, axial)
-                } else {
-                    pull(&lower, p, c.last, axial_last)
-                };
+                if !tangent {
+                    break;
+                }
+                let seg = segment(&lower, p, c, s, stiffen);
                 if seg.tension < out.least.0 {
                     out.least = (seg.tension, i);
                 }
@@ -271,16 +304,17 @@ impl Lumped {
                 }
                 lower = *p;
             }
-            if let (true, Some(seg)) = (hub, first) {
+            let first_pull = first_pull.or_else(|| first.as_ref().map(|seg| seg.unit * seg.tension));
+            if let (true, Some(first_pull)) = (hub, first_pull) {
                 let ma = Self::end_mass(c);
                 // dV/dA: the first segment pulls A towards node 0; A's point mass weighs.
-                let grad_a = -seg.unit * seg.tension + Vector3::z() * (ma * g);
+                let grad_a = -first_pull + Vector3::z() * (ma * g);
                 let moment = r.cross(&grad_a);
                 for d in 0..3 {
                     out.gradient[d] += grad_a[d];
                     out.gradient[3 + d] += moment[d];
                 }
-                if tangent {
+                if let (true, Some(seg)) = (tangent, &first) {
                     let mut gmap = Matrix3x6::zeros();
                     gmap.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(1.0);
                     gmap.fixed_view_mut::<3, 3>(0, 3).copy_from(&-skew(&r));

@@ -667,7 +667,7 @@ impl Simulation {
         };
         let mut a1 = vec![0.0; dim];
         let mut v1 = vec![0.0; dim];
-        let mut d = vec![0.0; dim];
+        let mut d = Vec::with_capacity(dim);
         let c = 4.0 / (h * h);
         let mut body = from.body.clone();
         place(&mut body, &from.body, &delta, &delta);
@@ -682,17 +682,16 @@ impl Simulation {
                 a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
                 v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
             }
-            let r = self.residual(&mut body, lengths, wrench, &a1, &v1, false)?;
-            for (x, y) in d.iter_mut().zip(&r) {
-                *x = -y;
-            }
+            // d = -(tangent)^-1 r: r solved for in place, then negated.
+            self.residual_into(&mut body, lengths, wrench, &a1, &v1, false, &mut d)?;
             if let Body::QuasiStatic { .. } = body {
                 // The platform alone: Newton's own tangent, every iteration.
                 self.lin.arrow.factor_only(-c, &mut self.factors[which])?;
             }
             self.lin.arrow.solve(&self.factors[which], &mut d);
-            for (x, dx) in delta.iter_mut().zip(&d) {
-                *x += dx;
+            for (x, dx) in delta.iter_mut().zip(d.iter_mut()) {
+                *dx = -*dx;
+                *x += *dx;
             }
             let worst = correction_size(&d, &delta, self.opts.atol, self.opts.rtol, scale);
             place(&mut body, &from.body, &delta, &d);
@@ -746,6 +745,23 @@ impl Simulation {
         vel: &[f64],
         tangent: bool,
     ) -> Result<Vec<f64>> {
+        let mut r = Vec::with_capacity(acc.len());
+        self.residual_into(body, lengths, wrench, acc, vel, tangent, &mut r)?;
+        Ok(r)
+    }
+
+    /// [`Self::residual`] written into `r`.
+    #[allow(clippy::too_many_arguments)]
+    fn residual_into(
+        &mut self,
+        body: &mut Body,
+        lengths: &[f64],
+        wrench: &Vector6<f64>,
+        acc: &[f64],
+        vel: &[f64],
+        tangent: bool,
+        r: &mut Vec<f64>,
+    ) -> Result<()> {
         match body {
             Body::Lumped(system) => {
                 system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only())?;
@@ -809,8 +825,9 @@ impl Simulation {
                 };
             }
         }
-        let mut r = vec![0.0; acc.len()];
-        self.lin.arrow.apply(Which::Mass, acc, &mut r);
+        r.clear();
+        r.extend_from_slice(&self.lin.gradient);
+        self.lin.arrow.add_mass_times(acc, r);
         let (_, m_hub) = self.lin.arrow.hub.ok_or(CableError::Singular { what: "no platform" })?;
         let omega = Vector3::new(vel[3], vel[4], vel[5]);
         // The first moment of the platform's point masses about O': M's
@@ -823,10 +840,7 @@ impl Simulation {
             r[k] += gyro_f[k] - wrench[k];
             r[3 + k] += gyro_m[k] - wrench[3 + k];
         }
-        for (x, g) in r.iter_mut().zip(&self.lin.gradient) {
-            *x += g;
-        }
-        Ok(r)
+        Ok(())
     }
 
     fn end_only(&self) -> bool {
