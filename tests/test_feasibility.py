@@ -476,6 +476,106 @@ def test_margins_held_off_by_the_ground_match_scipy_with_a_ground() -> None:
             assert abs(margin - held["margin"]) <= 1e-5, (margin, held["margin"])
 
 
+def test_margins_every_other_method_gave_up_on_reach_scipys_maximum() -> None:
+    # Far outside two heavy rings' workspaces (rows of the seeded sweep of
+    # benches/answer_sweep.py) every earlier method ran out of steps: the
+    # SLP on the exact penalty function, in its trust region, settles on
+    # the maximum SciPy's SLSQP finds with the ground among its limits.
+    cases = [
+        (
+            heavy_ring(8, 0.3, 0.0, 213.0),
+            [
+                [
+                    -1.946066276384646,
+                    2.1790735340993193,
+                    9.248767321494551,
+                    0.043036101515873046,
+                    -0.04202021648084713,
+                    0.042403561179478244,
+                ],
+                [
+                    2.7544658561846536,
+                    -0.7835735334499148,
+                    9.315669063127723,
+                    0.04999967667212489,
+                    -0.018618848158183175,
+                    0.030002798690364138,
+                ],
+                [
+                    -2.5664084068207393,
+                    -0.00016305804828897763,
+                    10.46458487569589,
+                    0.03617964630106378,
+                    -0.03268341156209431,
+                    0.01614379472426722,
+                ],
+            ],
+        ),
+        (
+            heavy_ring(12, 0.15, 0.1, 320.0),
+            [
+                [
+                    -2.558622568016208,
+                    -2.578042478584692,
+                    11.213125766083916,
+                    0.029342995116868317,
+                    -0.032867431540630085,
+                    -0.03121293059549335,
+                ],
+                [
+                    -2.5954576770943825,
+                    1.6395875882476094,
+                    10.927359636467534,
+                    -0.009781177645998021,
+                    0.00411386131007585,
+                    -0.03906472667143786,
+                ],
+                [
+                    -0.36559073692581734,
+                    2.9717988203271664,
+                    11.150611953325123,
+                    -0.04799438655747702,
+                    0.004641472052243502,
+                    -0.03836829728398791,
+                ],
+            ],
+        ),
+    ]
+    for robot, q in cases:
+        got = robot.wrench_feasible(np.array(q), "catenary")
+        for p, margin in zip(q, got.margin, strict=True):
+            args = (
+                robot.towers,
+                robot.attachments,
+                p,
+                robot.mass,
+                robot.gravity,
+                robot.ea,
+                robot.w,
+            )
+            limits = (robot.tension_min, robot.tension_max)
+            want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)[
+                "margin"
+            ]
+            assert want < -250.0
+            assert abs(margin - want) <= 1e-5, (margin, want)
+
+
+def test_wide_margin_sweeps_of_heavy_rings_answer_almost_every_row() -> None:
+    # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
+    # seeded poses each, most far outside the workspace: 2 and 5 rows are
+    # left "not converged" (the merit SLP still creeping along a face
+    # optimum after its steps), none raises.
+    for robot in (heavy_ring(8, 0.3, 0.0, 213.0), heavy_ring(12, 0.15, 0.1, 320.0)):
+        rng = np.random.default_rng(0)
+        q = np.tile([0.0, 0.0, 9.0, 0.0, 0.0, 0.0], (2000, 1))
+        q[:, :3] += rng.uniform(-1.0, 1.0, (2000, 3)) * 3.0
+        q[:, 3:] += rng.uniform(-0.05, 0.05, (2000, 3))
+        status = robot.wrench_feasible(q, "catenary", on_error="mask").status
+        assert set(np.unique(status)) <= {0, 2}
+        assert np.count_nonzero(status == 2) <= 6
+
+
 @pytest.mark.parametrize(
     ("name", "cable"),
     [

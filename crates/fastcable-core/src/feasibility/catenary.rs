@@ -76,9 +76,11 @@ pub(super) fn catenary_margin_redundant(
         other => other,
     };
     match not_converged {
-        Err(e @ CableError::NotConverged { .. }) => {
-            super::tension::tension_slp_boxed(model, q, data, opts, out)?.ok_or(e)
-        }
+        Err(e @ CableError::NotConverged { .. }) => match super::tension::tension_slp_boxed(model, q, data, opts, out)?
+        {
+            Some(margin) => Ok(margin),
+            None => super::merit::merit_slp(model, q, data, opts, out)?.ok_or(e),
+        },
         other => other,
     }
 }

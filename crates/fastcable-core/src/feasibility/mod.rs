@@ -25,6 +25,7 @@
 mod catenary;
 mod curve;
 mod face;
+mod merit;
 mod tension;
 
 use nalgebra::Vector6;

@@ -149,8 +149,9 @@ fn slp(
     if line_margin(model, q, data)?.is_none() {
         return Ok(Some(f64::INFINITY));
     }
-    let floor = 1e-3 * model.weight() / m as f64;
-    straight_start(model, q, &mut data.ik, floor);
+    let Some(floors) = onto_curves(model, q, data, opts, ground)? else {
+        return Ok(None);
+    };
     let wrench = required_wrench(model);
     // The tension a length error at the length tolerance makes.
     let tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
@@ -164,46 +165,6 @@ fn slp(
     lp.rise.resize(m, 0.0);
     lp.high_bound.resize(m, 0.0);
     lp.high.resize(m, 0.0);
-    // Every cable onto its curve at the line model's tension, or where that
-    // is too low for a catenary of its weight on its chord (a deep loop),
-    // at its weight: the steps start anywhere on the curves.
-    for i in 0..m {
-        let (g, spec) = (&s.geometry[i], &cables[i]);
-        let tol = opts.length_tolerance;
-        let straight = |t: f64| {
-            let f = EndForces {
-                horizontal: t * (g.span / g.chord),
-                vertical_a: t * (g.height / g.chord),
-            };
-            (
-                f,
-                crate::line::line_unstrained_length(g.chord + g.wrap_length, t, spec.cable.ea),
-            )
-        };
-        let weight = spec.cable.w * g.chord;
-        let Some(on) = onto_tension(spec, g, (s.state.forces[i], s.state.lengths[i]), s.signed[i], tol)
-            .or_else(|| onto_tension(spec, g, straight(s.signed[i].max(weight)), s.signed[i].max(weight), tol))
-        else {
-            return Ok(None);
-        };
-        keep(i, &on, s, lp);
-    }
-    let mut floors = vec![floor; m];
-    if ground && model.ground() > f64::NEG_INFINITY {
-        for i in 0..m {
-            let start = (s.state.forces[i], s.state.lengths[i]);
-            let Some(t) = ground_tension(&cables[i], &s.geometry[i], start, floor, model.ground(), opts) else {
-                return Ok(None);
-            };
-            floors[i] = t;
-            if s.signed[i] < t {
-                let Some(on) = onto_tension(&cables[i], &s.geometry[i], start, 1.05 * t, opts.length_tolerance) else {
-                    return Ok(None);
-                };
-                keep(i, &on, s, lp);
-            }
-        }
-    }
     let mut mode = Mode::Vertex;
     // The last vertices' places, newest last: a cycle returns to one of
     // them other than the last.
@@ -372,12 +333,85 @@ fn slp(
     Ok(None)
 }
 
+/// Every cable of pose `q` onto its curve, from the line model's optimal
+/// distribution in `data.ik.signed` (see [`line_margin`]), with its rates
+/// in `data.ik` and `data.lp`; and each cable's floor: 1e-3 of the
+/// platform's weight over m, and with `ground` at least the tension at
+/// which it clears the ground. `None` where a cable does not solve.
+pub(super) fn onto_curves(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    ground: bool,
+) -> Result<Option<Vec<f64>>> {
+    let cables = model.cables();
+    let m = cables.len();
+    let floor = 1e-3 * model.weight() / m as f64;
+    straight_start(model, q, &mut data.ik, floor);
+    let (s, lp) = (&mut data.ik, &mut data.lp);
+    lp.rise.resize(m, 0.0);
+    lp.high.resize(m, 0.0);
+    // A cable's straight state at tension t: where Newton starts for a
+    // cable whose state on its curve is far from its target.
+    let straight = |g: &crate::geometry::CableGeometry, spec: &CableSpec, t: f64| {
+        let f = EndForces {
+            horizontal: t * (g.span / g.chord),
+            vertical_a: t * (g.height / g.chord),
+        };
+        (
+            f,
+            crate::line::line_unstrained_length(g.chord + g.wrap_length, t, spec.cable.ea),
+        )
+    };
+    // Every cable onto its curve at the line model's tension, or where that
+    // is too low for a catenary of its weight on its chord (a deep loop),
+    // at its weight: the steps start anywhere on the curves.
+    for i in 0..m {
+        let (g, spec) = (&s.geometry[i], &cables[i]);
+        let tol = opts.length_tolerance;
+        let weight = spec.cable.w * g.chord;
+        let Some(on) = onto_tension(spec, g, (s.state.forces[i], s.state.lengths[i]), s.signed[i], tol).or_else(|| {
+            onto_tension(
+                spec,
+                g,
+                straight(g, spec, s.signed[i].max(weight)),
+                s.signed[i].max(weight),
+                tol,
+            )
+        }) else {
+            return Ok(None);
+        };
+        keep(i, &on, s, lp);
+    }
+    let mut floors = vec![floor; m];
+    if ground && model.ground() > f64::NEG_INFINITY {
+        for i in 0..m {
+            let start = (s.state.forces[i], s.state.lengths[i]);
+            let Some(t) = ground_tension(&cables[i], &s.geometry[i], start, floor, model.ground(), opts) else {
+                return Ok(None);
+            };
+            floors[i] = t;
+            if s.signed[i] < t {
+                let (g, spec, tol) = (&s.geometry[i], &cables[i], opts.length_tolerance);
+                let Some(on) = onto_tension(spec, g, start, 1.05 * t, tol)
+                    .or_else(|| onto_tension(spec, g, straight(g, spec, 1.05 * t), 1.05 * t, tol))
+                else {
+                    return Ok(None);
+                };
+                keep(i, &on, s, lp);
+            }
+        }
+    }
+    Ok(Some(floors))
+}
+
 /// The lowest tension (N) at which cable `spec`'s catenary through its
 /// ends `g` just clears the ground at height `ground`, at least `floor`:
 /// bisection along its curve (in the logarithm of the tension, to 1e-9 of
 /// it), from `start`. `None` where no tension up to 2^40 times the floor
 /// clears it.
-fn ground_tension(
+pub(super) fn ground_tension(
     spec: &CableSpec,
     g: &crate::geometry::CableGeometry,
     start: (EndForces, f64),
@@ -445,7 +479,7 @@ fn dense_program(
 }
 
 /// Keeps cable i's state and rates on its curve for the next linearisation.
-fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::data::LpData) {
+pub(super) fn keep(i: usize, on: &OnCurve, s: &mut crate::data::IkScratch, lp: &mut crate::data::LpData) {
     (s.state.forces[i], s.state.lengths[i]) = (on.forces, on.length);
     s.signed[i] = on.low;
     s.free[i] = on.free;
