@@ -141,6 +141,26 @@ impl Arrow {
         }
     }
 
+    /// x^T M x.
+    pub(crate) fn mass_norm(&self, x: &[f64]) -> f64 {
+        let mut sum = match &self.hub {
+            Some((_, m)) => {
+                let xh = Vector6::from_column_slice(&x[..6]);
+                xh.dot(&(m * xh))
+            }
+            None => 0.0,
+        };
+        let mut at = self.hub_dim();
+        for c in &self.chains {
+            let n = 3 * c.len();
+            for (x3, &m) in x[at..at + n].chunks_exact(3).zip(&c.mass) {
+                sum += m * (x3[0] * x3[0] + x3[1] * x3[1] + x3[2] * x3[2]);
+            }
+            at += n;
+        }
+        sum
+    }
+
     /// K and M as dense matrices (for small systems and for tests).
     pub(crate) fn dense(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = self.dim();

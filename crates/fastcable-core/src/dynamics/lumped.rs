@@ -231,8 +231,15 @@ impl Lumped {
         let hub = self.platform.is_some();
         let h0 = if hub { 6 } else { 0 };
         let dim = h0 + self.cables.iter().map(|c| 3 * c.nodes.len()).sum::<usize>();
-        out.gradient.clear();
-        out.gradient.resize(dim, 0.0);
+        if tangent {
+            out.gradient.clear();
+            out.gradient.resize(dim, 0.0);
+        } else {
+            // Every node's entry is written once by its cable's pulls; the
+            // platform's gather.
+            out.gradient.resize(dim, 0.0);
+            out.gradient[..h0].fill(0.0);
+        }
         out.least = (f64::INFINITY, 0);
         let mut k_hub = match (&out.arrow.hub, tangent) {
             (Some((k, _)), false) => *k,

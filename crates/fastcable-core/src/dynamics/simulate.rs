@@ -33,7 +33,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
-use super::arrow::{Arrow, Factor, Which};
+use super::arrow::{Arrow, Factor};
 use super::lumped::{Linearised, Lumped};
 use super::{inertia_of, lumped_start, ModeModel};
 use crate::catenary::end_tensions;
@@ -563,6 +563,11 @@ impl Simulation {
         let mut moved = vec![0.0; dim];
         let mut state: Option<State> = None;
         let mut tau = 0.0;
+        // The last step's substeps, where it had this size: each substep's
+        // start.
+        let taken = self.taken_stages.take();
+        let guesses = taken.as_ref().filter(|(last, _)| *last == h).map(|(_, stages)| stages);
+        self.stages.clear();
         for (k, &g) in SUZUKI.iter().enumerate() {
             tau += g;
             let (l, w) = if k + 1 == SUZUKI.len() {
@@ -571,20 +576,15 @@ impl Simulation {
                 at(t0 + tau * h)
             };
             let from = state.as_ref().unwrap_or(&start);
-            let guess = match &self.taken_stages {
-                Some((last, stages)) if *last == h => stages.get(k).cloned(),
-                _ => None,
-            };
-            let (next, delta) = self.trapezoid(from, g * h, usize::from(g < 0.0), &l, &w, guess.as_deref())?;
-            if k == 0 {
-                self.stages.clear();
-            }
-            self.stages.push(delta.clone());
+            let guess = guesses.and_then(|stages| stages.get(k)).map(Vec::as_slice);
+            let (next, delta) = self.trapezoid(from, g * h, usize::from(g < 0.0), &l, &w, guess)?;
             for (m, d) in moved.iter_mut().zip(&delta) {
                 *m += d;
             }
+            self.stages.push(delta);
             state = Some(next);
         }
+        self.taken_stages = taken;
         let state = state.unwrap_or_else(|| start.clone());
         // The platform's turn over the whole step, exactly.
         if let (Some(r0), Some(r1)) = (start.body.rotation(), state.body.rotation()) {
@@ -665,8 +665,8 @@ impl Simulation {
                 .map(|i| h * v0[i] + 0.5 * h * h * a0[i] + 0.25 * h * h * h * jerk.get(i).copied().unwrap_or(0.0))
                 .collect(),
         };
-        let mut a1 = vec![0.0; dim];
-        let mut v1 = vec![0.0; dim];
+        let mut a1 = Vec::with_capacity(dim);
+        let mut v1 = Vec::with_capacity(dim);
         let mut d = Vec::with_capacity(dim);
         let c = 4.0 / (h * h);
         let mut body = from.body.clone();
@@ -678,10 +678,7 @@ impl Simulation {
                 // Slow: the next step takes a fresh tangent.
                 self.factored = None;
             }
-            for i in 0..dim {
-                a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
-                v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
-            }
+            rates(&mut a1, &mut v1, &delta, v0, a0, h);
             // d = -(tangent)^-1 r: r solved for in place, then negated.
             self.residual_into(&mut body, lengths, wrench, &a1, &v1, false, &mut d)?;
             if let Body::QuasiStatic { .. } = body {
@@ -713,10 +710,7 @@ impl Simulation {
             };
             if worst <= NEWTON || eta * worst <= NEWTON {
                 self.contraction = eta;
-                for i in 0..dim {
-                    a1[i] = c * (delta[i] - h * v0[i]) - a0[i];
-                    v1[i] = v0[i] + 0.5 * h * (a0[i] + a1[i]);
-                }
+                rates(&mut a1, &mut v1, &delta, v0, a0, h);
                 if let Body::Lumped(system) = &mut body {
                     system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only())?;
                 }
@@ -861,9 +855,7 @@ impl Simulation {
     }
 
     fn total_energy(&mut self, body: &Body, vel: &[f64]) -> f64 {
-        let mut mv = vec![0.0; vel.len()];
-        self.lin.arrow.apply(Which::Mass, vel, &mut mv);
-        let kinetic = 0.5 * vel.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>();
+        let kinetic = 0.5 * self.lin.arrow.mass_norm(vel);
         let potential = match body {
             Body::Lumped(s) => s.energy(),
             Body::QuasiStatic { .. } => self.data.eval.energy,
@@ -943,6 +935,23 @@ impl Simulation {
             }
         }
     }
+}
+
+/// The trapezoidal rule's acceleration and velocity at the end of a
+/// substep of `h` that moved the coordinates by `delta` from velocity `v0`
+/// and acceleration `a0`: a1 = 4 (delta - h v0) / h^2 - a0 and
+/// v1 = v0 + h (a0 + a1) / 2, written into `a1` and `v1`.
+fn rates(a1: &mut Vec<f64>, v1: &mut Vec<f64>, delta: &[f64], v0: &[f64], a0: &[f64], h: f64) {
+    let c = 4.0 / (h * h);
+    a1.clear();
+    a1.extend(delta.iter().zip(v0).zip(a0).map(|((x, v), a)| c * (x - h * v) - a));
+    v1.clear();
+    v1.extend(
+        v0.iter()
+            .zip(a0)
+            .zip(a1.iter())
+            .map(|((v, a), b)| v + 0.5 * h * (a + b)),
+    );
 }
 
 /// A substep's Newton iteration stops when what is left of its correction
