@@ -298,54 +298,107 @@ impl Arrow {
     /// Solves (K - sigma M) x = b in place with `f` = [`Arrow::factor`]'s.
     ///
     /// Each sweep along a chain is a chain of dependent 3x3 products; the
-    /// chains are independent, so the sweeps take them in lockstep, node by
-    /// node, and the processor overlaps their latencies.
+    /// chains are independent, so the sweeps take them two at a time, node
+    /// by node, and the processor overlaps their latencies.
     pub(crate) fn solve(&self, f: &Factor, b: &mut [f64]) {
         let hub = self.hub.is_some();
-        let offsets: Vec<usize> = self.offsets().collect();
-        let longest = self.chains.iter().map(Chain::len).max().unwrap_or(0);
-        // Eliminate each chain from its fixed end towards the platform:
-        // y_k = b_k - G_k y_(k+1), node k at depth n - 1 - k.
-        for depth in 1..longest {
-            for ((c, gain), &at) in self.chains.iter().zip(&f.gains).zip(&offsets) {
-                let n = c.len();
-                if depth < n {
-                    let k = n - 1 - depth;
-                    let y = v3(b, at + 3 * k) - gain[k] * v3(b, at + 3 * k + 3);
-                    put3(b, at + 3 * k, &y);
-                }
-            }
+        let (head, mut rest) = b.split_at_mut(self.hub_dim());
+        let mut parts: Vec<&mut [f64]> = Vec::with_capacity(self.chains.len());
+        for c in &self.chains {
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut(3 * c.len());
+            parts.push(part);
+            rest = tail;
         }
-        let mut rh = if hub {
-            Vector6::from_column_slice(&b[..6])
+        // Eliminate each chain from its fixed end towards the platform:
+        // y_k = b_k - G_k y_(k+1); each chain's y_0 is left in `first`.
+        let mut first = vec![Vector3::zeros(); parts.len()];
+        in_pairs(
+            &mut parts,
+            &f.gains,
+            &mut first,
+            |part, gain| {
+                let (inner, last) = part.split_at_mut(part.len() - 3);
+                let y = Vector3::from_column_slice(last);
+                (y, inner.chunks_exact_mut(3).rev().zip(gain.iter().rev()))
+            },
+            |y, (bk, g)| {
+                *y = Vector3::new(bk[0], bk[1], bk[2]) - g * *y;
+                bk.copy_from_slice(y.as_slice());
+            },
+        );
+        let xh = if hub {
+            let mut rh = Vector6::from_column_slice(&head[..6]);
+            for (hub_gain, y0) in f.hub_gains.iter().zip(&first) {
+                rh -= hub_gain.tr_mul(y0);
+            }
+            let xh = f.schur * rh;
+            head[..6].copy_from_slice(xh.as_slice());
+            xh
         } else {
             Vector6::zeros()
         };
-        if hub {
-            for (hub_gain, &at) in f.hub_gains.iter().zip(&offsets) {
-                rh -= hub_gain.tr_mul(&v3(b, at));
-            }
-        }
-        let xh = f.schur * rh;
-        if hub {
-            b[..6].copy_from_slice(xh.as_slice());
-        }
         // x_k = D_k^-1 y_k - G_{k-1}^T x_{k-1}, as D_k^-1 U_{k-1}^T = G_{k-1}^T.
-        for ((inv, hub_gain), &at) in f.inverses.iter().zip(&f.hub_gains).zip(&offsets) {
-            let mut x0 = inv[0] * v3(b, at);
-            if hub {
-                x0 -= hub_gain * xh;
-            }
-            put3(b, at, &x0);
-        }
-        for k in 1..longest {
-            for (((c, inv), gain), &at) in self.chains.iter().zip(&f.inverses).zip(&f.gains).zip(&offsets) {
-                if k < c.len() {
-                    let x = inv[k] * v3(b, at + 3 * k) - gain[k - 1].tr_mul(&v3(b, at + 3 * k - 3));
-                    put3(b, at + 3 * k, &x);
+        let starts: Vec<(&Vec<Matrix3<f64>>, &Vec<Matrix3<f64>>, &Matrix3x6<f64>)> = f
+            .inverses
+            .iter()
+            .zip(&f.gains)
+            .zip(&f.hub_gains)
+            .map(|((inv, gain), hub_gain)| (inv, gain, hub_gain))
+            .collect();
+        in_pairs(
+            &mut parts,
+            &starts,
+            &mut first,
+            |part, (inv, gain, hub_gain)| {
+                let (b0, others) = part.split_at_mut(3);
+                let mut x = inv[0] * Vector3::from_column_slice(b0);
+                if hub {
+                    x -= *hub_gain * xh;
                 }
+                b0.copy_from_slice(x.as_slice());
+                (x, others.chunks_exact_mut(3).zip(&inv[1..]).zip(gain.iter()))
+            },
+            |x, ((bk, d), g)| {
+                *x = d * Vector3::new(bk[0], bk[1], bk[2]) - g.tr_mul(x);
+                bk.copy_from_slice(x.as_slice());
+            },
+        );
+    }
+}
+
+/// Runs one sweep over every chain, two chains at a time in lockstep where
+/// they have as many nodes: `start` gives a chain's carried value and its
+/// nodes' iterator, `step` takes one node. Each chain's carried value at
+/// the end goes into `carried`.
+fn in_pairs<'a, D: 'a, I, T>(
+    parts: &'a mut [&mut [f64]],
+    data: &'a [D],
+    carried: &mut [Vector3<f64>],
+    start: impl Fn(&'a mut [f64], &'a D) -> (Vector3<f64>, I),
+    step: impl Fn(&mut Vector3<f64>, T),
+) where
+    I: Iterator<Item = T> + ExactSizeIterator,
+{
+    let mut chains = parts.iter_mut().zip(data).zip(carried.iter_mut());
+    while let Some(((pa, da), ca)) = chains.next() {
+        let (mut ya, ia) = start(pa, da);
+        match chains.next() {
+            Some(((pb, db), cb)) => {
+                let (mut yb, ib) = start(pb, db);
+                if ia.len() == ib.len() {
+                    for (na, nb) in ia.zip(ib) {
+                        step(&mut ya, na);
+                        step(&mut yb, nb);
+                    }
+                } else {
+                    ia.for_each(|n| step(&mut ya, n));
+                    ib.for_each(|n| step(&mut yb, n));
+                }
+                *cb = yb;
             }
+            None => ia.for_each(|n| step(&mut ya, n)),
         }
+        *ca = ya;
     }
 }
 
