@@ -338,7 +338,7 @@ impl Arrow {
             Vector6::zeros()
         };
         // x_k = D_k^-1 y_k - G_{k-1}^T x_{k-1}, as D_k^-1 U_{k-1}^T = G_{k-1}^T.
-        let starts: Vec<(&Vec<Matrix3<f64>>, &Vec<Matrix3<f64>>, &Matrix3x6<f64>)> = f
+        let starts: Vec<_> = f
             .inverses
             .iter()
             .zip(&f.gains)

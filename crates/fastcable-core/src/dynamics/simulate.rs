@@ -260,7 +260,8 @@ impl Simulation {
         let wrench = sim.wrench;
         let mut body = sim.body.clone();
         let vel = sim.vel.clone();
-        let residual = sim.residual(&mut body, &lengths, &wrench, &vec![0.0; dim], &vel, true)?;
+        let mut residual = Vec::with_capacity(dim);
+        sim.residual(&mut body, &lengths, &wrench, &vec![0.0; dim], &vel, true, &mut residual)?;
         // a_0 = M^-1 (f - g - gyro) at rest: the residual with no acceleration.
         let mut a0: Vec<f64> = residual.iter().map(|r| -r).collect();
         mass_solve(&sim.lin.arrow, &mut a0)?;
@@ -478,7 +479,15 @@ impl Simulation {
         match body {
             Body::Lumped(system) => system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only()),
             Body::QuasiStatic { .. } => self
-                .residual(body, lengths, wrench, &vec![0.0; vel.len()], vel, false)
+                .residual(
+                    body,
+                    lengths,
+                    wrench,
+                    &vec![0.0; vel.len()],
+                    vel,
+                    false,
+                    &mut Vec::new(),
+                )
                 .map(|_| ()),
         }
     }
@@ -553,7 +562,7 @@ impl Simulation {
             // while the step keeps its size and Newton converges fast.
             let (l, w) = at(t0);
             let mut body = start.body.clone();
-            self.residual(&mut body, &l, &w, &start.acc, &start.vel, true)?;
+            self.residual(&mut body, &l, &w, &start.acc, &start.vel, true, &mut Vec::new())?;
             self.factored = None;
             for (f, g) in self.factors.iter_mut().zip([SUZUKI[0], SUZUKI[2]]) {
                 self.lin.arrow.factor_only(-4.0 / (g * h * g * h), f)?;
@@ -680,7 +689,7 @@ impl Simulation {
             }
             rates(&mut a1, &mut v1, &delta, v0, a0, h);
             // d = -(tangent)^-1 r: r solved for in place, then negated.
-            self.residual_into(&mut body, lengths, wrench, &a1, &v1, false, &mut d)?;
+            self.residual(&mut body, lengths, wrench, &a1, &v1, false, &mut d)?;
             if let Body::QuasiStatic { .. } = body {
                 // The platform alone: Newton's own tangent, every iteration.
                 self.lin.arrow.factor_only(-c, &mut self.factors[which])?;
@@ -729,24 +738,9 @@ impl Simulation {
     /// The equations of motion's residual M a + gyro + dV/dx + damping -
     /// wrench at `body` with velocity `vel` and acceleration `acc`; leaves
     /// the mass, and with `tangent` the tangent stiffness, in `self.lin`
-    /// (the static cables' always).
-    fn residual(
-        &mut self,
-        body: &mut Body,
-        lengths: &[f64],
-        wrench: &Vector6<f64>,
-        acc: &[f64],
-        vel: &[f64],
-        tangent: bool,
-    ) -> Result<Vec<f64>> {
-        let mut r = Vec::with_capacity(acc.len());
-        self.residual_into(body, lengths, wrench, acc, vel, tangent, &mut r)?;
-        Ok(r)
-    }
-
-    /// [`Self::residual`] written into `r`.
+    /// (the static cables' always); the residual into `r`.
     #[allow(clippy::too_many_arguments)]
-    fn residual_into(
+    fn residual(
         &mut self,
         body: &mut Body,
         lengths: &[f64],

@@ -36,8 +36,7 @@
 use nalgebra::{Vector2, Vector6};
 
 use super::curve::{onto_tension, tangent};
-use super::line_margin;
-use super::tension::{finish, keep, onto_curves};
+use super::tension::{finish, keep, start, Start};
 use crate::data::Data;
 use crate::error::Result;
 use crate::ik::IkSolution;
@@ -82,14 +81,9 @@ pub(super) fn merit_slp(
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
-    if cables.iter().any(|c| !c.tension_max.is_finite()) {
-        return Ok(None);
-    }
-    if line_margin(model, q, data)?.is_none() {
-        return Ok(Some(f64::INFINITY));
-    }
-    let Some(floors) = onto_curves(model, q, data, opts, true)? else {
-        return Ok(None);
+    let floors = match start(model, q, data, opts, true)? {
+        Start::Floors(floors) => floors,
+        Start::Margin(margin) => return Ok(margin),
     };
     let wrench = required_wrench(model);
     let scale = model.platform_scale();

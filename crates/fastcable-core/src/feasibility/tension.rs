@@ -143,14 +143,9 @@ fn slp(
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
-    if cables.iter().any(|c| !c.tension_max.is_finite()) {
-        return Ok(None);
-    }
-    if line_margin(model, q, data)?.is_none() {
-        return Ok(Some(f64::INFINITY));
-    }
-    let Some(floors) = onto_curves(model, q, data, opts, ground)? else {
-        return Ok(None);
+    let floors = match start(model, q, data, opts, ground)? {
+        Start::Floors(floors) => floors,
+        Start::Margin(margin) => return Ok(margin),
     };
     let wrench = required_wrench(model);
     // The tension a length error at the length tolerance makes.
@@ -333,12 +328,47 @@ fn slp(
     Ok(None)
 }
 
+/// How an SLP in the lowest tensions starts at a pose.
+pub(super) enum Start {
+    /// Every cable on its curve (in `data`), with its floor (N).
+    Floors(Vec<f64>),
+    /// The answer without a step: +inf where internal forces raise every
+    /// tension without bound; `None` where the method does not apply (an
+    /// infinite limit) or a cable does not solve.
+    Margin(Option<f64>),
+}
+
+/// The start of an SLP in the lowest tensions at pose `q`: the line
+/// model's optimum (see [`line_margin`]) and every cable onto its curve
+/// there (see [`onto_curves`]).
+///
+/// # Errors
+/// [`CableError::Singular`] for a singular wrench matrix.
+pub(super) fn start(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    ground: bool,
+) -> Result<Start> {
+    if model.cables().iter().any(|c| !c.tension_max.is_finite()) {
+        return Ok(Start::Margin(None));
+    }
+    if line_margin(model, q, data)?.is_none() {
+        return Ok(Start::Margin(Some(f64::INFINITY)));
+    }
+    Ok(match onto_curves(model, q, data, opts, ground)? {
+        Some(floors) => Start::Floors(floors),
+        None => Start::Margin(None),
+    })
+}
+
 /// Every cable of pose `q` onto its curve, from the line model's optimal
 /// distribution in `data.ik.signed` (see [`line_margin`]), with its rates
 /// in `data.ik` and `data.lp`; and each cable's floor: 1e-3 of the
 /// platform's weight over m, and with `ground` at least the tension at
 /// which it clears the ground. `None` where a cable does not solve.
-pub(super) fn onto_curves(
+fn onto_curves(
     model: &Manipulator,
     q: &Pose,
     data: &mut Data,
