@@ -8,7 +8,9 @@ integrates explicitly with RK4 at 70% of the largest step it is stable at
 for N: RK4's limit is 2.8 / omega_max, omega_max = 2 (N / l0) sqrt(EA / mu)
 the highest axial mode of a segment, so 2.0 / omega_max (5e-4 s for 10
 segments, 1e-4 s for 40); fastcable with its implicit, error-controlled
-integrator at its default tolerances.
+integrator at its default tolerances (rtol 1e-4, atol 1e-7) and at rtol
+1e-3, atol 1e-6, a tolerance at which the two paths still agree within the
+2% of the motion that the MoorDyn comparison asks (the tests hold both).
 Prints, per N, the median wall time of each over ``--repeats`` runs, their
 ratio, each one's speed against real time, and how far apart the two
 platform paths end up (the largest difference over the run relative to the
@@ -30,6 +32,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from dynamics_reference import moordyn_ringdown  # the tests' MoorDyn harness
+
+#: (rtol, atol): the defaults, and the loosest of the guide's table that stays
+#: within the MoorDyn comparison's 2%.
+TOLERANCES = ((1e-4, 1e-7), (1e-3, 1e-6))
 
 
 def _median(f, repeats: int) -> tuple[float, object]:
@@ -57,12 +63,6 @@ def main() -> None:
     for n in args.segments:
         dt = 2.0 / (2 * n / lengths[0] * np.sqrt(robot.ea[0] / mu))
         dt = float(f"{dt:.1g}")
-        ours_s, ours = _median(
-            lambda n=n: robot.simulate(
-                t, np.tile(lengths, (len(t), 1)), initial=pose + kick, segments=n
-            ),
-            args.repeats,
-        )
         theirs_s, theirs = _median(
             lambda n=n, dt=dt: moordyn_ringdown(
                 robot.towers,
@@ -82,13 +82,29 @@ def main() -> None:
             args.repeats,
         )
         path = np.array([np.interp(t, theirs.t, theirs.poses[:, k]) for k in (0, 2)]).T
-        gap = np.max(np.abs(ours.poses[:, [0, 2]] - path), axis=0) / np.ptp(path, axis=0)
         print(
-            f"  N = {n:3d}: fastcable {ours_s:7.3f} s ({args.duration / ours_s:6.1f}x real time, "
-            f"{ours.steps} steps); MoorDyn RK4 at {dt:g} s {theirs_s:7.3f} s "
-            f"({args.duration / theirs_s:5.2f}x real time); ratio {theirs_s / ours_s:5.1f}; "
-            f"paths apart by {100 * gap[0]:.2f}% (x), {100 * gap[1]:.2f}% (z) of the motion"
+            f"  N = {n:3d}: MoorDyn RK4 at {dt:g} s {theirs_s:7.3f} s "
+            f"({args.duration / theirs_s:5.2f}x real time)"
         )
+        for rtol, atol in TOLERANCES:
+            ours_s, ours = _median(
+                lambda n=n, rtol=rtol, atol=atol: robot.simulate(
+                    t,
+                    np.tile(lengths, (len(t), 1)),
+                    initial=pose + kick,
+                    segments=n,
+                    rtol=rtol,
+                    atol=atol,
+                ),
+                args.repeats,
+            )
+            gap = np.max(np.abs(ours.poses[:, [0, 2]] - path), axis=0) / np.ptp(path, axis=0)
+            print(
+                f"    fastcable at rtol {rtol:g}, atol {atol:g}: {ours_s:7.3f} s "
+                f"({args.duration / ours_s:6.1f}x real time, {ours.steps} steps); "
+                f"ratio to MoorDyn {theirs_s / ours_s:5.1f}; paths apart by "
+                f"{100 * gap[0]:.2f}% (x), {100 * gap[1]:.2f}% (z) of the motion"
+            )
     held = np.tile(lengths, (len(t), 1))
     quasi_s, quasi = _median(
         lambda: robot.simulate(t, held, "catenary", initial=pose + kick), args.repeats

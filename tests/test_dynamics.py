@@ -336,6 +336,40 @@ def test_simulation_follows_a_moordyn_ring_down() -> None:
         assert np.max(np.abs(ours.poses[:, k] - theirs[:, k])) < 0.02 * motion, k
 
 
+def test_the_speed_benchs_loose_tolerance_still_follows_moordyn() -> None:
+    # benches/bench_dynamics.py times the 40-segment ring-down at rtol 1e-3
+    # too, as a run within the 2% this comparison asks: hold it to that,
+    # against MoorDyn's RK4 at 1e-4 s (70% of its stable step at 40 segments).
+    pytest.importorskip("moordyn")
+    robot = fc.fast_model()
+    assert robot.inertia is not None
+    pose = robot.home
+    kick = np.array([1e-3, 0, 1e-3, 0, 0, 0])
+    t = np.arange(0.0, 5.0 + 1e-9, 0.01)
+    held = _held(robot, t, pose)
+    ours = robot.simulate(t, held, initial=pose + kick, segments=40, rtol=1e-3, atol=1e-6)
+    run = moordyn_ringdown(
+        robot.towers,
+        robot.attachments,
+        held[0],
+        robot.ea,
+        robot.w,
+        robot.mass,
+        np.diag(robot.inertia),
+        robot.gravity,
+        pose,
+        segments=40,
+        duration=5.0,
+        kick=kick,
+        dt=1e-4,
+    )
+    for k in (0, 2):
+        theirs = np.interp(t, run.t, run.poses[:, k])
+        motion = np.ptp(theirs)
+        assert motion > 5e-4
+        assert np.max(np.abs(ours.poses[:, k] - theirs)) < 0.02 * motion, k
+
+
 def test_damped_simulation_follows_a_damped_moordyn_ring_down() -> None:
     # The same ring-down with axial damping BA = 1e4 N s on every cable (about
     # half a percent of critical in the vertical mode), MoorDyn's RK4 at 1e-4 s
