@@ -1074,8 +1074,8 @@ def test_mask_marks_bad_rows_and_keeps_good_ones(robot, cable):
 
 
 def test_rust_and_python_fast_defaults_agree(robot):
-    """The FAST model is embedded twice (the Rust core's `Manipulator::fast` for
-    the benches, the package's data/models/fast-40m.toml for users): they must not drift."""
+    """The Rust core's `Manipulator::fast` (for Rust users and the benches) is
+    the package's data/models/fast-40m.toml, embedded in the core: the same robot."""
     from fastcable import _core
 
     native = _core.Model.fast()
@@ -1144,31 +1144,3 @@ def test_loaded_lengths_hold_a_payload_as_a_heavier_platform() -> None:
     assert err.value.row == 1
     with pytest.raises(ValueError, match="wrenches"):
         robot.loaded_lengths(q, payload[:1])
-
-
-@pytest.mark.parametrize("name", fc.models())
-def test_the_core_reads_every_shipped_model_as_the_package_does(name: str) -> None:
-    """The Rust side reads the shipped files itself (the core's FAST model
-    and the criterion benches): both readers must build the same robot."""
-    from importlib import resources
-
-    from fastcable import _core
-
-    text = resources.files("fastcable").joinpath(f"data/models/{name}.toml").read_text()
-    native = _core.model_from_toml(text)
-    robot = fc.load_model(name)
-    assert native.n_cables == robot.n_cables
-    np.testing.assert_allclose(native.anchors, robot.anchors, rtol=1e-15, atol=1e-12)
-    np.testing.assert_allclose(native.attachments, robot.attachments, rtol=1e-15, atol=1e-15)
-    q = robot.home
-    for cable in ("catenary", "line"):
-        a = native.ik(q[None], cable, tolerance=1e-12, max_iterations=60, raise_errors=False)
-        b = robot.ik(q, cable, on_error="mask")
-        np.testing.assert_array_equal(a["status"][0], b.status)
-        np.testing.assert_allclose(a["lengths"][0], b.lengths, rtol=1e-13, atol=1e-12)
-        np.testing.assert_allclose(a["H"][0], b.H, rtol=1e-10, atol=1e-9)
-    if name == "fast-40m":
-        fast = _core.Model.fast()
-        np.testing.assert_array_equal(fast.anchors, native.anchors)
-    with pytest.raises(ValueError, match=r"platform\.mass_kg"):
-        _core.model_from_toml(text.replace("mass_kg", "mass"))

@@ -15,5 +15,7 @@ pub const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../python/fastcab
 /// A message naming the file and what is missing or unreadable.
 pub fn load_model(path: &Path) -> Result<Manipulator, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    model_file::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))
+    model_file::from_toml(&text)
+        .map(|f| f.model)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }

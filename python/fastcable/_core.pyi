@@ -19,6 +19,7 @@ __all__ = [
     "FkPose",
     "IkPose",
     "Model",
+    "ModelFile",
     "ModesBatch",
     "ModesPose",
     "SimRecord",
@@ -33,9 +34,9 @@ __all__ = [
     "catenary_forces_one",
     "catenary_profile",
     "catenary_shape",
-    "model_from_toml",
     "modes",
     "modes_pose",
+    "read_model",
     "simulate_batch",
 ]
 
@@ -84,22 +85,6 @@ def catenary_profile(
 
 @final
 class Model:
-    def __new__(
-        cls,
-        anchors: _F,
-        attachments: _F,
-        ea: list[float],
-        w: list[float],
-        tension_min: list[float],
-        tension_max: list[float],
-        pulley_radius: list[float],
-        mass: float,
-        gravity: float,
-        home: list[float],
-        ground: float,
-        inertia: list[float] | None,
-        damping: list[float],
-    ) -> Model: ...
     @staticmethod
     def fast() -> Model: ...
     def ik(
@@ -409,7 +394,42 @@ class Simulator:
     @property
     def violation(self) -> tuple[float, int, float] | None: ...
 
-def model_from_toml(text: str) -> Model: ...
+@final
+class ModelFile:
+    @property
+    def model(self) -> Model: ...
+    @property
+    def anchors(self) -> _F: ...
+    @property
+    def attachments(self) -> _F: ...
+    @property
+    def platform_points(self) -> _F: ...
+    @property
+    def attachment(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def ea(self) -> _F: ...
+    @property
+    def w(self) -> _F: ...
+    @property
+    def tension_min(self) -> _F: ...
+    @property
+    def tension_max(self) -> _F: ...
+    @property
+    def pulley_radius(self) -> _F: ...
+    @property
+    def damping(self) -> _F: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def gravity(self) -> float: ...
+    @property
+    def ground(self) -> float: ...
+    @property
+    def home(self) -> _F: ...
+    @property
+    def inertia(self) -> _F | None: ...
+
+def read_model(config: dict[str, Any]) -> ModelFile: ...
 def simulate_batch(
     models: list[Model],
     cable: str,

@@ -357,9 +357,9 @@ class Manipulator:
                 f"{source}: a configuration must be a mapping, got {type(config).__name__}"
             )
         r = resolve(config, source)
-        self._config = r.raw
+        self._config = copy.deepcopy(dict(config))
         self._source = source
-        self.anchors = r.towers
+        self.anchors = r.anchors
         self.towers = self.anchors
         self.attachments = r.attachments
         self.platform_points = r.platform_points
@@ -369,7 +369,7 @@ class Manipulator:
         self.tension_min = r.tension_min
         self.tension_max = r.tension_max
         self.pulley_radius = r.pulley_radius
-        self.n_cables = len(r.towers)
+        self.n_cables = len(self.anchors)
         self.mass = r.mass
         self.gravity = r.gravity
         self.home = r.home
@@ -382,24 +382,7 @@ class Manipulator:
             a.flags.writeable = False
         if self.inertia is not None:
             self.inertia.flags.writeable = False
-        try:
-            self._core = _core.Model(
-                np.require(self.anchors, requirements=["C", "A"]),
-                np.require(self.attachments, requirements=["C", "A"]),
-                self.ea.tolist(),
-                self.w.tolist(),
-                self.tension_min.tolist(),
-                self.tension_max.tolist(),
-                self.pulley_radius.tolist(),
-                self.mass,
-                self.gravity,
-                self.home.tolist(),
-                self.ground,
-                None if self.inertia is None else self.inertia.ravel().tolist(),
-                self.damping.tolist(),
-            )
-        except ValueError as exc:
-            raise ValueError(f"{source}: {exc}") from None
+        self._core = r.model
         object.__setattr__(self, "_frozen", True)
 
     def __setattr__(self, name: str, value: Any) -> None:

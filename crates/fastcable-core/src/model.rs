@@ -15,7 +15,7 @@ use crate::pose::Pose;
 pub const MIN_CABLES: usize = 6;
 
 /// Geometry beyond 1000 km is no cable robot (and its forces leave floating point).
-const MAX_COORDINATE_M: f64 = 1e6;
+pub(crate) const MAX_COORDINATE_M: f64 = 1e6;
 
 /// One cable of a robot.
 #[derive(Debug, Clone, Copy, PartialEq)]

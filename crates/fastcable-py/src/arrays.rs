@@ -83,28 +83,6 @@ pub(crate) fn row_of<const N: usize>(a: &PyReadonlyArray1<'_, f64>, name: &str) 
         .map_err(|_| PyValueError::new_err(format!("{name} must have shape ({N},), got ({},)", a.len())))
 }
 
-pub(crate) fn points3(a: &PyReadonlyArray2<'_, f64>, name: &str, m: usize) -> PyResult<Vec<[f64; 3]>> {
-    let v = a.as_array();
-    if v.shape() != [m, 3] {
-        return Err(PyValueError::new_err(format!(
-            "{name} must have shape ({m}, 3), got {:?}",
-            v.shape()
-        )));
-    }
-    Ok((0..m).map(|i| [v[[i, 0]], v[[i, 1]], v[[i, 2]]]).collect())
-}
-
-pub(crate) fn per_cable(v: &[f64], name: &str, m: usize) -> PyResult<()> {
-    if v.len() == m {
-        Ok(())
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{name} must have {m} values, got {}",
-            v.len()
-        )))
-    }
-}
-
 /// A (n, m) array's rows as one flat slice, checking m.
 pub(crate) fn rows_m<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &str, m: usize) -> PyResult<&'a [f64]> {
     if a.shape()[1] != m {

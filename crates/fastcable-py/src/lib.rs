@@ -7,7 +7,6 @@
 //! lives here.
 
 mod arrays;
-mod build;
 mod catenary;
 mod errors;
 mod model;
@@ -33,7 +32,7 @@ fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .into_iter()
             .collect::<std::collections::HashMap<i8, &str>>(),
     )?;
-    m.add_function(wrap_pyfunction!(model_file::model_from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(model_file::read_model, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_forces_one, m)?)?;
     m.add_function(wrap_pyfunction!(catenary::catenary_shape, m)?)?;
@@ -44,6 +43,7 @@ fn fastcable_core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modes::modes, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate_batch, m)?)?;
     m.add_class::<Model>()?;
+    m.add_class::<model_file::ModelFile>()?;
     m.add_class::<modes::ModesPose>()?;
     m.add_class::<modes::ModesBatch>()?;
     m.add_class::<modes::PyCableModes>()?;

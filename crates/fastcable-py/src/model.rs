@@ -10,7 +10,6 @@ use pyo3::types::PyDict;
 use std::sync::Mutex;
 
 use crate::arrays::{array2, named_rows, poses_with_lengths, row_of, rows6, rows_m, slice, wrench_rows, Array2};
-use crate::build;
 use crate::errors::to_pyerr;
 use crate::options::{fk_options, kinematics_options, parse_model, solve_options};
 use crate::scratch::Scratch;
@@ -51,52 +50,6 @@ impl Model {
 
 #[pymethods]
 impl Model {
-    /// Build from per-cable arrays: anchors (m, 3) in the inertial frame
-    /// (pulley entry points where a cable has one), attachments (m, 3) in the
-    /// platform frame, ea (m,), w (m,), tension_min (m,), tension_max (m,)
-    /// (inf for none), pulley_radius (m,) (0 for none); mass, gravity,
-    /// home (6,), ground height (-inf for none); the platform's inertia (9
-    /// values, row-major, about the centre of mass in platform axes; None
-    /// for a model without dynamics) and each cable's axial damping (m,).
-    #[new]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        anchors: PyReadonlyArray2<'_, f64>,
-        attachments: PyReadonlyArray2<'_, f64>,
-        ea: Vec<f64>,
-        w: Vec<f64>,
-        tension_min: Vec<f64>,
-        tension_max: Vec<f64>,
-        pulley_radius: Vec<f64>,
-        mass: f64,
-        gravity: f64,
-        home: Vec<f64>,
-        ground: f64,
-        inertia: Option<Vec<f64>>,
-        damping: Vec<f64>,
-    ) -> PyResult<Self> {
-        let inner = build::manipulator(
-            &anchors,
-            &attachments,
-            build::PerCable {
-                ea,
-                w,
-                tension_min,
-                tension_max,
-                pulley_radius,
-                damping,
-            },
-            mass,
-            gravity,
-            &home,
-            ground,
-            inertia,
-        )
-        .map_err(|e| e.into_pyerr(py))?;
-        Ok(Self::wrap(inner))
-    }
-
     /// The embedded FAST similarity model.
     #[staticmethod]
     fn fast() -> Self {
