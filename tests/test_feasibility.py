@@ -561,19 +561,61 @@ def test_margins_every_other_method_gave_up_on_reach_scipys_maximum() -> None:
             assert abs(margin - want) <= 1e-5, (margin, want)
 
 
-def test_wide_margin_sweeps_of_heavy_rings_answer_almost_every_row() -> None:
+def test_margins_stuck_off_the_equilibrium_restart_from_tauter_cables() -> None:
+    # Rows of the 12-cable ring's seeded sweep where the merit SLP from the
+    # line model's optimum settles at a local minimum of the imbalance: from
+    # the line model's optimum in a wider band (tauter cables, straighter),
+    # it reaches SciPy's maximum.
+    robot = heavy_ring(12, 0.15, 0.1, 320.0)
+    q = np.array(
+        [
+            [
+                -2.156916589599368,
+                -2.6826158188124696,
+                11.827343514938601,
+                0.025519634157257387,
+                -0.03596170228165744,
+                -0.0153053838280982,
+            ],
+            [
+                -1.6618948876069066,
+                -2.524447113239267,
+                10.434897927676793,
+                0.049062595493651176,
+                -0.02716604116614446,
+                -0.03714407707241112,
+            ],
+            [
+                -1.1796821523419359,
+                2.410401774422863,
+                11.915296114413993,
+                -0.044681989874106466,
+                -0.011957612736279433,
+                -0.04276675721215827,
+            ],
+        ]
+    )
+    got = robot.wrench_feasible(q, "catenary")
+    for p, margin in zip(q, got.margin, strict=True):
+        args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)
+        limits = (robot.tension_min, robot.tension_max)
+        want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)["margin"]
+        assert want < -250.0
+        assert abs(margin - want) <= 1e-5, (margin, want)
+
+
+def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
-    # seeded poses each, most far outside the workspace: 2 and 5 rows are
-    # left "not converged" (the merit SLP still creeping along a face
-    # optimum after its steps), none raises.
+    # seeded poses each, most far outside the workspace: every row gets its
+    # margin (the 2*10^4-row sweeps of the bench leave 9 and 2 rows "not
+    # converged"), none raises.
     for robot in (heavy_ring(8, 0.3, 0.0, 213.0), heavy_ring(12, 0.15, 0.1, 320.0)):
         rng = np.random.default_rng(0)
         q = np.tile([0.0, 0.0, 9.0, 0.0, 0.0, 0.0], (2000, 1))
         q[:, :3] += rng.uniform(-1.0, 1.0, (2000, 3)) * 3.0
         q[:, 3:] += rng.uniform(-0.05, 0.05, (2000, 3))
         status = robot.wrench_feasible(q, "catenary", on_error="mask").status
-        assert set(np.unique(status)) <= {0, 2}
-        assert np.count_nonzero(status == 2) <= 6
+        assert np.all(status == 0), np.count_nonzero(status)
 
 
 @pytest.mark.parametrize(

@@ -283,6 +283,17 @@ impl Manipulator {
         self.cables.iter().any(CableSpec::has_limits)
     }
 
+    /// The same manipulator with every cable's upper tension limit `k`
+    /// times its own (`k` > 1: a wider band, for a start of the margin's
+    /// steps).
+    pub(crate) fn with_tension_max_scaled(&self, k: f64) -> Self {
+        let mut wider = self.clone();
+        for c in &mut wider.cables {
+            c.tension_max *= k;
+        }
+        wider
+    }
+
     /// The same manipulator with the ground at height `ground` (m); minus
     /// infinity for none.
     ///

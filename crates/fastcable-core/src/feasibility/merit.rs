@@ -66,9 +66,19 @@ const ACCEPT: f64 = 0.1;
 /// The steps allowed, accepted or not.
 const STEPS: usize = 4000;
 
+/// The upper limits' factors of the restarts' bands (see [`merit_slp`]).
+const RESTARTS: [f64; 3] = [2.0, 4.0, 8.0];
+
 /// The margin (N) at pose `q` with its distribution in `out`; `None` where
-/// the steps do not settle within their number, settle off the
-/// equilibrium, or a cable does not solve.
+/// the steps, from each start, do not settle within their number, settle
+/// off the equilibrium, or a cable does not solve.
+///
+/// The steps start at the line model's optimum. Where they settle off the
+/// equilibrium there (at a local minimum of the imbalance: the line
+/// model's distribution leaves some cables near their floors, whose
+/// catenaries then hold little), they start again from the line model's
+/// optimum in a band whose upper limits are [`RESTARTS`] times the
+/// cables': tauter cables, closer to straight, closer to the equilibrium.
 ///
 /// # Errors
 /// [`crate::CableError::Singular`] for a singular wrench matrix.
@@ -79,9 +89,34 @@ pub(super) fn merit_slp(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<Option<f64>> {
+    if let Some(margin) = merit_from(model, model, q, data, opts, out)? {
+        return Ok(Some(margin));
+    }
+    if !model.cables().iter().all(|c| c.tension_max.is_finite()) {
+        return Ok(None);
+    }
+    for k in RESTARTS {
+        let band = model.with_tension_max_scaled(k);
+        if let Some(margin) = merit_from(model, &band, q, data, opts, out)? {
+            return Ok(Some(margin));
+        }
+    }
+    Ok(None)
+}
+
+/// [`merit_slp`]'s steps from the line model's optimum of `starting` (the
+/// model itself, or it in a wider band).
+fn merit_from(
+    model: &Manipulator,
+    starting: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
-    let floors = match start(model, q, data, opts, true)? {
+    let floors = match start(starting, q, data, opts, true)? {
         Start::Floors(floors) => floors,
         Start::Margin(margin) => return Ok(margin),
     };
