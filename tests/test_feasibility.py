@@ -561,40 +561,76 @@ def test_margins_every_other_method_gave_up_on_reach_scipys_maximum() -> None:
             assert abs(margin - want) <= 1e-5, (margin, want)
 
 
-def test_margins_stuck_off_the_equilibrium_restart_from_tauter_cables() -> None:
-    # Rows of the 12-cable ring's seeded sweep where the merit SLP from the
-    # line model's optimum settles at a local minimum of the imbalance: from
-    # the line model's optimum in a wider band (tauter cables, straighter),
-    # it reaches SciPy's maximum.
-    robot = heavy_ring(12, 0.15, 0.1, 320.0)
-    q = np.array(
-        [
+@pytest.mark.parametrize(
+    ("robot", "q"),
+    [
+        (
+            heavy_ring(8, 0.3, 0.0, 213.0),
             [
-                -2.156916589599368,
-                -2.6826158188124696,
-                11.827343514938601,
-                0.025519634157257387,
-                -0.03596170228165744,
-                -0.0153053838280982,
+                [
+                    -2.7648901846775287,
+                    1.5314198865905888,
+                    8.695297731397762,
+                    -0.039529976070378316,
+                    -0.027339071285167296,
+                    -0.033202638028604556,
+                ],
+                [
+                    -2.471922166294396,
+                    2.138567850047795,
+                    8.544914272104458,
+                    0.001933290610528847,
+                    -0.03181477139498476,
+                    -0.04999552686467747,
+                ],
+                [
+                    -0.6807004551616813,
+                    -2.699805702798674,
+                    9.073444685215726,
+                    0.04876444808965828,
+                    0.013435744397801555,
+                    0.047082687704154774,
+                ],
             ],
+        ),
+        (
+            heavy_ring(12, 0.15, 0.1, 320.0),
             [
-                -1.6618948876069066,
-                -2.524447113239267,
-                10.434897927676793,
-                0.049062595493651176,
-                -0.02716604116614446,
-                -0.03714407707241112,
+                [
+                    -2.156916589599368,
+                    -2.6826158188124696,
+                    11.827343514938601,
+                    0.025519634157257387,
+                    -0.03596170228165744,
+                    -0.0153053838280982,
+                ],
+                [
+                    -1.6618948876069066,
+                    -2.524447113239267,
+                    10.434897927676793,
+                    0.049062595493651176,
+                    -0.02716604116614446,
+                    -0.03714407707241112,
+                ],
+                [
+                    -1.1796821523419359,
+                    2.410401774422863,
+                    11.915296114413993,
+                    -0.044681989874106466,
+                    -0.011957612736279433,
+                    -0.04276675721215827,
+                ],
             ],
-            [
-                -1.1796821523419359,
-                2.410401774422863,
-                11.915296114413993,
-                -0.044681989874106466,
-                -0.011957612736279433,
-                -0.04276675721215827,
-            ],
-        ]
-    )
+        ),
+    ],
+    ids=["ring-8", "ring-12"],
+)
+def test_margins_stuck_off_the_equilibrium_start_again(robot: fc.Manipulator, q: list) -> None:
+    # Rows of the rings' seeded sweeps where the penalty SLP from the line
+    # model's optimum settles at a local minimum of the imbalance: from the
+    # line model's optimum in a wider band (tauter cables), with a heavier
+    # first penalty on ring-8, it reaches SciPy's maximum.
+    q = np.array(q)
     got = robot.wrench_feasible(q, "catenary")
     for p, margin in zip(q, got.margin, strict=True):
         args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)

@@ -66,19 +66,24 @@ const ACCEPT: f64 = 0.1;
 /// The steps allowed, accepted or not.
 const STEPS: usize = 4000;
 
-/// The upper limits' factors of the restarts' bands (see [`merit_slp`]).
-const RESTARTS: [f64; 3] = [2.0, 4.0, 8.0];
+/// The restarts' first penalties and their bands' upper limits, as
+/// factors of the cables' (see [`merit_slp`]).
+const RESTART_PENALTIES: [f64; 3] = [PENALTY, 10.0 * PENALTY, 100.0 * PENALTY];
+const RESTART_BANDS: [f64; 3] = [2.0, 4.0, 8.0];
 
 /// The margin (N) at pose `q` with its distribution in `out`; `None` where
 /// the steps, from each start, do not settle within their number, settle
 /// off the equilibrium, or a cable does not solve.
 ///
-/// The steps start at the line model's optimum. Where they settle off the
-/// equilibrium there (at a local minimum of the imbalance: the line
-/// model's distribution leaves some cables near their floors, whose
-/// catenaries then hold little), they start again from the line model's
-/// optimum in a band whose upper limits are [`RESTARTS`] times the
-/// cables': tauter cables, closer to straight, closer to the equilibrium.
+/// The steps start at the line model's optimum, with the penalty at
+/// [`PENALTY`]. Where they settle off the equilibrium (at a local minimum
+/// of the imbalance, typically with two cables on their floors and one
+/// moment left over), they start again from the line model's optimum in a
+/// band whose upper limits are [`RESTART_BANDS`] times the cables' (tauter
+/// cables, closer to straight), with each first penalty of
+/// [`RESTART_PENALTIES`] in turn (a heavier one holds the steps nearer the
+/// equilibrium while the margin improves): the first that settles on it
+/// answers.
 ///
 /// # Errors
 /// [`crate::CableError::Singular`] for a singular wrench matrix.
@@ -89,23 +94,25 @@ pub(super) fn merit_slp(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<Option<f64>> {
-    if let Some(margin) = merit_from(model, model, q, data, opts, out)? {
+    if let Some(margin) = merit_from(model, model, q, data, opts, out, PENALTY)? {
         return Ok(Some(margin));
     }
     if !model.cables().iter().all(|c| c.tension_max.is_finite()) {
         return Ok(None);
     }
-    for k in RESTARTS {
-        let band = model.with_tension_max_scaled(k);
-        if let Some(margin) = merit_from(model, &band, q, data, opts, out)? {
-            return Ok(Some(margin));
+    for penalty in RESTART_PENALTIES {
+        for k in RESTART_BANDS {
+            let band = model.with_tension_max_scaled(k);
+            if let Some(margin) = merit_from(model, &band, q, data, opts, out, penalty)? {
+                return Ok(Some(margin));
+            }
         }
     }
     Ok(None)
 }
 
 /// [`merit_slp`]'s steps from the line model's optimum of `starting` (the
-/// model itself, or it in a wider band).
+/// model itself, or it in a wider band), the penalty first at `penalty`.
 fn merit_from(
     model: &Manipulator,
     starting: &Manipulator,
@@ -113,6 +120,7 @@ fn merit_from(
     data: &mut Data,
     opts: &KinematicsOptions,
     out: &mut IkSolution,
+    penalty: f64,
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
@@ -125,7 +133,7 @@ fn merit_from(
     // The tension a length error at the length tolerance makes: the box
     // below it, the margin is known to it.
     let tolerance = opts.length_tolerance * cables.iter().map(|c| c.cable.ea).fold(0.0, f64::max);
-    let mut penalty = PENALTY;
+    let mut penalty = penalty;
     let mut radius: Vec<f64> = data.ik.signed[..m].iter().map(|t| BOX * t).collect();
     let mut here = evaluate(model, data, &wrench, scale, penalty);
     // Each cable's last step taken.
