@@ -150,10 +150,18 @@ def test_lumped_equilibrium_tends_to_the_catenary_pose() -> None:
 
 
 def _moordyn(
-    robot: fc.Manipulator, pose: np.ndarray, lengths: np.ndarray, kick: np.ndarray, duration: float
+    robot: fc.Manipulator,
+    pose: np.ndarray,
+    lengths: np.ndarray,
+    kick: np.ndarray,
+    duration: float,
+    *,
+    segments: int = 10,
+    dt: float = 5e-4,
+    damping: np.ndarray | None = None,
 ) -> Any:
-    """MoorDyn's ring-down of ``robot`` (10 segments a cable, RK4 at 5e-4 s)
-    from rest at ``pose + kick`` on ``lengths``."""
+    """MoorDyn's ring-down of ``robot`` (``segments`` a cable, RK4 at ``dt``,
+    axial ``damping`` BA) from rest at ``pose + kick`` on ``lengths``."""
     assert robot.inertia is not None
     return moordyn_ringdown(
         robot.towers,
@@ -165,10 +173,11 @@ def _moordyn(
         np.diag(robot.inertia),
         robot.gravity,
         pose,
-        segments=10,
+        segments=segments,
         duration=duration,
         kick=kick,
-        dt=5e-4,
+        dt=dt,
+        damping=damping,
     )
 
 
@@ -342,27 +351,12 @@ def test_the_speed_benchs_loose_tolerance_still_follows_moordyn() -> None:
     # against MoorDyn's RK4 at 1e-4 s (70% of its stable step at 40 segments).
     pytest.importorskip("moordyn")
     robot = fc.fast_model()
-    assert robot.inertia is not None
     pose = robot.home
     kick = np.array([1e-3, 0, 1e-3, 0, 0, 0])
     t = np.arange(0.0, 5.0 + 1e-9, 0.01)
     held = _held(robot, t, pose)
     ours = robot.simulate(t, held, initial=pose + kick, segments=40, rtol=1e-3, atol=1e-6)
-    run = moordyn_ringdown(
-        robot.towers,
-        robot.attachments,
-        held[0],
-        robot.ea,
-        robot.w,
-        robot.mass,
-        np.diag(robot.inertia),
-        robot.gravity,
-        pose,
-        segments=40,
-        duration=5.0,
-        kick=kick,
-        dt=1e-4,
-    )
+    run = _moordyn(robot, pose, held[0], kick, duration=5.0, segments=40, dt=1e-4)
     for k in (0, 2):
         theirs = np.interp(t, run.t, run.poses[:, k])
         motion = np.ptp(theirs)
@@ -383,23 +377,7 @@ def test_damped_simulation_follows_a_damped_moordyn_ring_down() -> None:
     held = _held(robot, t, pose)
     ours = robot.simulate(t, held, initial=pose + kick, segments=10)
     undamped = fc.fast_model().simulate(t, held, initial=pose + kick, segments=10)
-    assert robot.inertia is not None
-    run = moordyn_ringdown(
-        robot.towers,
-        robot.attachments,
-        held[0],
-        robot.ea,
-        robot.w,
-        robot.mass,
-        np.diag(robot.inertia),
-        robot.gravity,
-        pose,
-        segments=10,
-        duration=5.0,
-        kick=kick,
-        dt=1e-4,
-        damping=robot.damping,
-    )
+    run = _moordyn(robot, pose, held[0], kick, duration=5.0, dt=1e-4, damping=robot.damping)
     theirs = np.array([np.interp(t, run.t, run.poses[:, k]) for k in range(3)]).T
     for k in (0, 2):
         motion = np.ptp(theirs[:, k])
