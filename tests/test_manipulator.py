@@ -1144,3 +1144,24 @@ def test_loaded_lengths_hold_a_payload_as_a_heavier_platform() -> None:
     assert err.value.row == 1
     with pytest.raises(ValueError, match="wrenches"):
         robot.loaded_lengths(q, payload[:1])
+
+
+@pytest.mark.parametrize("depth", [20, 100_000])
+def test_values_nested_past_any_field_are_refused(depth: int) -> None:
+    """A value nested deeper than any field of the schema (a list in a list
+    ...) is a ValueError, not a stack overflow or a RecursionError."""
+    cfg = fast_config()
+    value: list = []
+    for _ in range(depth):
+        value = [value]
+    cfg["platform"]["mass_kg"] = value
+    with pytest.raises(ValueError, match="nested"):
+        fc.Manipulator.from_dict(cfg)
+
+
+def test_other_real_numbers_are_read_as_doubles() -> None:
+    from fractions import Fraction
+
+    cfg = fast_config()
+    cfg["platform"]["mass_kg"] = Fraction(426, 2)
+    assert fc.Manipulator.from_dict(cfg).mass == 213.0

@@ -180,6 +180,8 @@ def resolve(raw: Mapping[str, Any], source: str = "config") -> _core.ModelFile:
         return _core.read_model(_plain(raw))
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"{source}: values nested deeper than any model's") from None
 
 
 def with_overrides(raw: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:

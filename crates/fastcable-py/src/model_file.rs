@@ -131,11 +131,21 @@ impl ModelFile {
     }
 }
 
+/// The deepest nesting of a configuration's values read: a section, an
+/// array of cables, a cable's table, a pulley's table, a matrix's row.
+const DEPTH: usize = 16;
+
 /// `obj`, found at `at` in a configuration, as a TOML value: tables from
 /// mappings with string keys, arrays from lists and tuples, numbers,
 /// strings and booleans; integers beyond 64 bits as the nearest double
-/// (infinite beyond its range).
-fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
+/// (infinite beyond its range). Nested deeper than [`DEPTH`], which no
+/// field of the schema is, it is refused.
+fn to_toml(obj: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value> {
+    if depth > DEPTH {
+        return Err(PyValueError::new_err(format!(
+            "field {at}: nested deeper than {DEPTH} levels, which no field of a model is"
+        )));
+    }
     let field = |k: &str| {
         if at.is_empty() {
             k.to_owned()
@@ -176,7 +186,7 @@ fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
                 )));
             };
             let k = k.to_str()?.to_owned();
-            let value = to_toml(&v, &field(&k))?;
+            let value = to_toml(&v, &field(&k), depth + 1)?;
             t.insert(k, value);
         }
         return Ok(Value::Table(t));
@@ -185,9 +195,13 @@ fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
         let items = obj
             .try_iter()?
             .enumerate()
-            .map(|(i, v)| to_toml(&v?, &format!("{at}[{i}]")))
+            .map(|(i, v)| to_toml(&v?, &format!("{at}[{i}]"), depth + 1))
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(Value::Array(items));
+    }
+    // Other real numbers (fractions, decimals) as the nearest double.
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Value::Float(x));
     }
     Err(PyValueError::new_err(format!(
         "field {at} = {}: must be a number, a string, an array or a table",
@@ -204,7 +218,7 @@ fn message(e: &ModelFileError) -> PyErr {
 /// field by field and read into a model by the core's schema reader.
 #[pyfunction]
 pub(crate) fn read_model(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult<ModelFile> {
-    let Value::Table(doc) = to_toml(config.as_any(), "")? else {
+    let Value::Table(doc) = to_toml(config.as_any(), "", 0)? else {
         return Err(PyValueError::new_err("a configuration must be a table"));
     };
     let file = py.detach(|| model_file::read(&doc)).map_err(|e| message(&e))?;
