@@ -640,6 +640,41 @@ def test_margins_stuck_off_the_equilibrium_start_again(robot: fc.Manipulator, q:
         assert abs(margin - want) <= 1e-5, (margin, want)
 
 
+def test_a_simplex_that_loses_its_way_is_a_rejected_step() -> None:
+    # Rows of the 12-cable ring's sweeps on other seeds where the penalty
+    # SLP's linear program failed close to the optimum: a rejected step (the
+    # box halved) rather than the end of the method, which then reaches
+    # SciPy's maximum.
+    robot = heavy_ring(12, 0.15, 0.1, 320.0)
+    q = np.array(
+        [
+            [
+                -1.5581595978756342,
+                1.6809729977149788,
+                11.854441020913569,
+                -0.014259207637446848,
+                0.0258260583459462,
+                -0.04534061505261122,
+            ],
+            [
+                -2.6981136831756647,
+                -2.961186262322639,
+                9.806331454358872,
+                0.030001451892422787,
+                -0.04435165116306808,
+                0.01230620148985754,
+            ],
+        ]
+    )
+    got = robot.wrench_feasible(q, "catenary")
+    for p, margin in zip(q, got.margin, strict=True):
+        args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)
+        limits = (robot.tension_min, robot.tension_max)
+        want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)["margin"]
+        assert want < -250.0
+        assert abs(margin - want) <= 1e-5, (margin, want)
+
+
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
     # seeded poses each, most far outside the workspace: every row gets its

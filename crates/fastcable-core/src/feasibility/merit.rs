@@ -195,6 +195,18 @@ fn merit_from(
             LpOutcome::Failed if meets(&lp.g, &lp.h, &lp.scratch.x, n) => {
                 lp.c.iter().zip(&lp.scratch.x).map(|(c, x)| c * x).sum()
             }
+            // The simplex lost its way (rounding, close to an optimum on
+            // a face): a rejected step, the box halved, until it is within
+            // the tolerance.
+            LpOutcome::Failed => {
+                for r in &mut radius {
+                    *r *= 0.5;
+                }
+                if radius.iter().all(|r| *r <= tolerance) {
+                    return Ok(None);
+                }
+                continue;
+            }
             _ => return Ok(None),
         };
         // What the linearisation promises: phi now less its model's value.
