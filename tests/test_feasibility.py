@@ -97,6 +97,20 @@ def reference_margin(robot: fc.Manipulator, q) -> float:
     )
 
 
+def assert_scipys_maximum_with_the_ground(robot: fc.Manipulator, q) -> None:
+    """The catenary margins at poses far outside the workspace (SciPy's
+    below -250 N) are SciPy's SLSQP maximum with each cable clear of the
+    ground, to 1e-5 N."""
+    q = np.asarray(q, dtype=float)
+    got = robot.wrench_feasible(q, "catenary")
+    for p, margin in zip(q, got.margin, strict=True):
+        args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)
+        limits = (robot.tension_min, robot.tension_max)
+        want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)["margin"]
+        assert want < -250.0
+        assert abs(margin - want) <= 1e-5, (margin, want)
+
+
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_line_margin_matches_scipy_linprog(name: str) -> None:
     robot = ROBOTS[name]()
@@ -542,23 +556,7 @@ def test_margins_every_other_method_gave_up_on_reach_scipys_maximum() -> None:
         ),
     ]
     for robot, q in cases:
-        got = robot.wrench_feasible(np.array(q), "catenary")
-        for p, margin in zip(q, got.margin, strict=True):
-            args = (
-                robot.towers,
-                robot.attachments,
-                p,
-                robot.mass,
-                robot.gravity,
-                robot.ea,
-                robot.w,
-            )
-            limits = (robot.tension_min, robot.tension_max)
-            want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)[
-                "margin"
-            ]
-            assert want < -250.0
-            assert abs(margin - want) <= 1e-5, (margin, want)
+        assert_scipys_maximum_with_the_ground(robot, q)
 
 
 @pytest.mark.parametrize(
@@ -630,14 +628,7 @@ def test_margins_stuck_off_the_equilibrium_start_again(robot: fc.Manipulator, q:
     # model's optimum settles at a local minimum of the imbalance: from the
     # line model's optimum in a wider band (tauter cables), with a heavier
     # first penalty on ring-8, it reaches SciPy's maximum.
-    q = np.array(q)
-    got = robot.wrench_feasible(q, "catenary")
-    for p, margin in zip(q, got.margin, strict=True):
-        args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)
-        limits = (robot.tension_min, robot.tension_max)
-        want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)["margin"]
-        assert want < -250.0
-        assert abs(margin - want) <= 1e-5, (margin, want)
+    assert_scipys_maximum_with_the_ground(robot, q)
 
 
 def test_a_simplex_that_loses_its_way_is_a_rejected_step() -> None:
@@ -666,13 +657,7 @@ def test_a_simplex_that_loses_its_way_is_a_rejected_step() -> None:
             ],
         ]
     )
-    got = robot.wrench_feasible(q, "catenary")
-    for p, margin in zip(q, got.margin, strict=True):
-        args = (robot.towers, robot.attachments, p, robot.mass, robot.gravity, robot.ea, robot.w)
-        limits = (robot.tension_min, robot.tension_max)
-        want = ref.catenary_max_margin(*args, *limits, vertex=False, ground=robot.ground)["margin"]
-        assert want < -250.0
-        assert abs(margin - want) <= 1e-5, (margin, want)
+    assert_scipys_maximum_with_the_ground(robot, q)
 
 
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
