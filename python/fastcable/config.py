@@ -165,8 +165,8 @@ def resolve(raw: Mapping[str, Any], source: str = "config") -> _core.ModelFile:
     Returns
     -------
     fastcable._core.ModelFile
-        The core model and its arrays: ``anchors``, ``platform_points``,
-        ``attachment``, the per-cable ``ea``, ``w``, ``tension_min``,
+        The core model (with its ``anchors`` and ``attachments``) and its
+        arrays: ``platform_points``, ``attachment``, the per-cable ``ea``, ``w``, ``tension_min``,
         ``tension_max``, ``pulley_radius`` and ``damping``, ``mass``,
         ``gravity``, ``ground``, ``home`` and ``inertia``.
 

@@ -359,9 +359,9 @@ class Manipulator:
         r = resolve(config, source)
         self._config = copy.deepcopy(dict(config))
         self._source = source
-        self.anchors = r.anchors
+        self.anchors = r.model.anchors
         self.towers = self.anchors
-        self.attachments = r.attachments
+        self.attachments = r.model.attachments
         self.platform_points = r.platform_points
         self.attachment = r.attachment
         self.ea = r.ea

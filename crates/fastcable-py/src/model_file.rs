@@ -11,7 +11,8 @@ use toml::{Table, Value};
 use crate::arrays::{array2, Array2};
 use crate::model::Model;
 
-/// A configuration read: the model, its arrays by name.
+/// A configuration read: the model (whose `anchors` and `attachments`
+/// are its own), its arrays by name.
 #[pyclass(frozen, module = "fastcable._core", name = "ModelFile")]
 pub(crate) struct ModelFile {
     /// The robot.
@@ -32,31 +33,6 @@ fn per_cable<'py>(
 
 #[pymethods]
 impl ModelFile {
-    /// Each cable's anchor B_i (m, 3), m, inertial frame (with a pulley,
-    /// its entry point).
-    #[getter]
-    fn anchors<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
-        let c = self.model.get().inner.cables();
-        array2(
-            py,
-            c.iter()
-                .flat_map(|c| c.anchor.iter().copied().collect::<Vec<_>>())
-                .collect(),
-            3,
-        )
-    }
-    /// Each cable's platform point a_i (m, 3), m, platform frame.
-    #[getter]
-    fn attachments<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
-        let c = self.model.get().inner.cables();
-        array2(
-            py,
-            c.iter()
-                .flat_map(|c| c.attachment.iter().copied().collect::<Vec<_>>())
-                .collect(),
-            3,
-        )
-    }
     /// The distinct platform points a_j (k, 3), m, platform frame.
     #[getter]
     fn platform_points<'py>(&self, py: Python<'py>) -> PyResult<Array2<'py>> {
@@ -209,11 +185,6 @@ fn to_toml(obj: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value> {
     )))
 }
 
-/// The message of a model file's error.
-fn message(e: &ModelFileError) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
-
 /// A configuration (a dict of sections, as a model file reads) checked
 /// field by field and read into a model by the core's schema reader.
 #[pyfunction]
@@ -221,7 +192,9 @@ pub(crate) fn read_model(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult
     let Value::Table(doc) = to_toml(config.as_any(), "", 0)? else {
         return Err(PyValueError::new_err("a configuration must be a table"));
     };
-    let file = py.detach(|| model_file::read(&doc)).map_err(|e| message(&e))?;
+    let file = py
+        .detach(|| model_file::read(&doc))
+        .map_err(|e: ModelFileError| PyValueError::new_err(e.to_string()))?;
     Ok(ModelFile {
         model: Py::new(py, Model::wrap(file.model))?,
         platform_points: file.platform_points,

@@ -100,10 +100,10 @@ pub(super) fn merit_slp(
     if !model.cables().iter().all(|c| c.tension_max.is_finite()) {
         return Ok(None);
     }
+    let bands = RESTART_BANDS.map(|k| model.with_tension_max_scaled(k));
     for penalty in RESTART_PENALTIES {
-        for k in RESTART_BANDS {
-            let band = model.with_tension_max_scaled(k);
-            if let Some(margin) = merit_from(model, &band, q, data, opts, out, penalty)? {
+        for band in &bands {
+            if let Some(margin) = merit_from(model, band, q, data, opts, out, penalty)? {
                 return Ok(Some(margin));
             }
         }
