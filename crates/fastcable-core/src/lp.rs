@@ -6,7 +6,9 @@
 //!
 //! by the two-phase simplex method on a full tableau, Dantzig's rule then
 //! Bland's (no cycling): phase one drives artificial variables out of a basis of them,
-//! phase two maximises from the feasible basis it leaves. Exact to rounding
+//! phase two maximises from the feasible basis it leaves. The textbook
+//! ratio test, or Harris's where the textbook's optimum fails its
+//! certificate (see [`maximise_free`]). Exact to rounding
 //! at a vertex; meant for the tens of rows and columns of one robot's
 //! tension problems, with the tableau in caller-owned scratch.
 
@@ -22,6 +24,17 @@ pub(crate) enum LpOutcome {
     /// The simplex ended at a point that misses a row (rounding on an
     /// ill-conditioned program): no answer, rather than a wrong one.
     Failed,
+}
+
+/// What [`maximise_free`] proves of the optimum it returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Proof {
+    /// A vertex the simplex ended at, meeting every row: the optimum but
+    /// for a tableau ruined by rounding (enough for a step of a method that
+    /// checks its own progress).
+    Vertex,
+    /// The optimum, by its multipliers (the caller's answer).
+    Certified,
 }
 
 /// The tableau and the basis of [`maximise`], reused from call to call.
@@ -40,6 +53,8 @@ pub(crate) struct LpScratch {
     /// The equality form of [`maximise_free`]'s problem.
     dual_a: Vec<f64>,
     dual_c: Vec<f64>,
+    /// An n x (n + 1) system of [`maximise_free`]'s answer.
+    square: Vec<f64>,
 }
 
 impl LpScratch {
@@ -54,6 +69,7 @@ impl LpScratch {
             optimal: Vec::with_capacity(rows),
             dual_a: Vec::new(),
             dual_c: Vec::new(),
+            square: Vec::new(),
         }
     }
 
@@ -92,6 +108,10 @@ impl LpScratch {
 /// programs, far below a wrong vertex.
 const FAILED_BEYOND: f64 = 1e-6;
 
+/// How far below zero (of the largest) a multiplier of the rows of the optimal
+/// basis may be and still certify [`maximise_free`]'s optimum.
+const MULTIPLIER_ROUNDING: f64 = 1e-9;
+
 /// Bound on pivots: far above what Bland's rule needs on these sizes.
 const MAX_PIVOTS: usize = 10_000;
 
@@ -101,6 +121,7 @@ const DANTZIG_PIVOTS: usize = 50;
 /// Maximises `c . x` under `a x = b` (`a` row-major, `rows` x `cols`),
 /// `x >= 0`; `warm`: from the last call's optimal basis (of a problem of
 /// the same shape) where it is still feasible, which skips phase one.
+#[cfg(test)]
 pub(crate) fn maximise(
     a: &[f64],
     b: &[f64],
@@ -109,6 +130,21 @@ pub(crate) fn maximise(
     cols: usize,
     s: &mut LpScratch,
     warm: bool,
+) -> LpOutcome {
+    maximise_with(a, b, c, rows, cols, s, warm, RatioTest::Smallest)
+}
+
+/// [`maximise`] with the ratio test `ratio`.
+#[allow(clippy::too_many_arguments)]
+fn maximise_with(
+    a: &[f64],
+    b: &[f64],
+    c: &[f64],
+    rows: usize,
+    cols: usize,
+    s: &mut LpScratch,
+    warm: bool,
+    ratio: RatioTest,
 ) -> LpOutcome {
     let width = cols + rows + 1;
     let rhs = width - 1;
@@ -128,7 +164,7 @@ pub(crate) fn maximise(
             t[obj + j] = -(0..rows).map(|r| t[r * width + j]).sum::<f64>();
         }
         t[obj + rhs] = -(0..rows).map(|r| t[r * width + rhs]).sum::<f64>();
-        if !run(t, &mut s.basis, rows, width, cols + rows, tol, Phase::One) {
+        if !run(t, &mut s.basis, rows, width, cols + rows, tol, Phase::One, ratio) {
             return LpOutcome::Infeasible;
         }
         let infeasibility: f64 = s
@@ -169,7 +205,7 @@ pub(crate) fn maximise(
         }
     }
     let cost_scale = c.iter().fold(1.0, |m: f64, v| m.max(v.abs()));
-    if !run(t, &mut s.basis, rows, width, cols, tol * cost_scale, Phase::Two) {
+    if !run(t, &mut s.basis, rows, width, cols, tol * cost_scale, Phase::Two, ratio) {
         return LpOutcome::Unbounded;
     }
     s.x.clear();
@@ -195,7 +231,11 @@ pub(crate) fn maximise(
 /// scratch's `x` (the dual's multipliers), the constraints' multipliers
 /// into `y`; `warm` as for [`maximise`]. An optimum whose x misses a row
 /// by more than [`FAILED_BEYOND`] of the row's scale is
-/// [`LpOutcome::Failed`].
+/// [`LpOutcome::Failed`]. For [`Proof::Certified`], one whose rows held as
+/// equalities have a negative multiplier (a vertex, not the optimum) is
+/// solved again with Harris's ratio test, whose answer replaces it where
+/// it is certified (every row met, no multiplier negative).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn maximise_free(
     g: &[f64],
     h: &[f64],
@@ -204,6 +244,7 @@ pub(crate) fn maximise_free(
     n: usize,
     s: &mut LpScratch,
     warm: bool,
+    proof: Proof,
 ) -> LpOutcome {
     if warm {
         if let Some(value) = still_optimal(g, h, c, p, n, s) {
@@ -233,48 +274,103 @@ pub(crate) fn maximise_free(
     for (c, h) in cost.iter_mut().zip(&h[..p]) {
         *c *= -h;
     }
-    let outcome = maximise(&a, c, &cost, n, p, s, warm);
+    // The textbook ratio test; where its vertex has a negative multiplier
+    // (a tiny pivot ruined the tableau), Harris's, taken where it
+    // certifies its optimum.
+    let outcome = match maximise_with(&a, c, &cost, n, p, s, warm, RatioTest::Smallest) {
+        LpOutcome::Optimal(_) => match primal_of_dual(g, h, c, p, n, s, proof) {
+            Certified::Yes(value) => LpOutcome::Optimal(value),
+            Certified::MissesRows => LpOutcome::Failed,
+            Certified::NegativeMultipliers(value) => {
+                // The textbook's answer stands where Harris's does not
+                // certify its own: the same vertex as always.
+                let textbook = (s.x.clone(), s.y.clone(), s.basis.clone(), s.optimal.clone());
+                let harris = maximise_with(&a, c, &cost, n, p, s, false, RatioTest::Harris);
+                let certified =
+                    matches!(harris, LpOutcome::Optimal(_)).then(|| primal_of_dual(g, h, c, p, n, s, proof));
+                match certified {
+                    Some(Certified::Yes(better)) => LpOutcome::Optimal(better),
+                    _ => {
+                        (s.x, s.y, s.basis, s.optimal) = textbook;
+                        LpOutcome::Optimal(value)
+                    }
+                }
+            }
+        },
+        other => primal_of(other),
+    };
     s.dual_a = a;
     s.dual_c = cost;
-    match outcome {
+    outcome
+}
+
+/// The outcome of [`maximise_free`] where its dual has no optimum.
+fn primal_of(dual: LpOutcome) -> LpOutcome {
+    match dual {
         // No y: the primal is unbounded (or infeasible too, which a
         // caller's bounded, feasible problems exclude).
         LpOutcome::Infeasible => LpOutcome::Unbounded,
         LpOutcome::Unbounded => LpOutcome::Infeasible,
-        LpOutcome::Optimal(_) => {
-            // The dual's multipliers pi solve min c . pi, g pi >= -h: x = -pi.
-            // Where the dual's basis is n of the rows, x solves those rows as
-            // equalities, to the rounding of that n x n solve rather than of
-            // the tableau's reduced costs.
-            std::mem::swap(&mut s.x, &mut s.y);
-            for v in &mut s.x {
-                *v = -*v;
-            }
-            if s.basis.iter().all(|&j| j < p) {
-                let mut a = std::mem::take(&mut s.dual_a);
-                a.clear();
-                for &j in &s.basis {
-                    a.extend_from_slice(&g[j * n..(j + 1) * n]);
-                    a.push(h[j]);
-                }
-                // Kept where it meets every constraint (a near-singular basis
-                // solved to rubbish does not).
-                if solve_square(&mut a, n) {
-                    s.y.clear();
-                    s.y.extend((0..n).map(|r| a[r * (n + 1) + n]));
-                    if feasible(g, h, &s.y, p, n) {
-                        std::mem::swap(&mut s.x, &mut s.y);
-                    }
-                }
-                s.dual_a = a;
-            }
-            if meets_rows(g, h, &s.x, p, n, FAILED_BEYOND) {
-                LpOutcome::Optimal(c.iter().zip(&s.x).map(|(c, x)| c * x).sum())
-            } else {
-                LpOutcome::Failed
+        other => other,
+    }
+}
+
+/// What [`primal_of_dual`] makes of the dual's optimum.
+enum Certified {
+    /// x meets every row and the multipliers are non-negative: the optimum.
+    Yes(f64),
+    /// x meets every row, but a multiplier is negative: a vertex of this
+    /// value, not the optimum.
+    NegativeMultipliers(f64),
+    /// x misses a row.
+    MissesRows,
+}
+
+/// The primal answer of [`maximise_free`] from its dual's optimal tableau
+/// (in the scratch), into the scratch's `x`: certified where x meets every
+/// row and, where the dual's basis is n of the rows, their multipliers
+/// from `g_B^T y = c` are non-negative (unchecked for [`Proof::Vertex`]).
+fn primal_of_dual(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut LpScratch, proof: Proof) -> Certified {
+    // The dual's multipliers pi solve min c . pi, g pi >= -h: x = -pi.
+    // Where the dual's basis is n of the rows, x solves those rows as
+    // equalities, to the rounding of that n x n solve rather than of the
+    // tableau's reduced costs.
+    std::mem::swap(&mut s.x, &mut s.y);
+    for v in &mut s.x {
+        *v = -*v;
+    }
+    let mut certified = true;
+    if s.basis.iter().all(|&j| j < p) {
+        let mut a = std::mem::take(&mut s.square);
+        a.clear();
+        for &j in &s.basis {
+            a.extend_from_slice(&g[j * n..(j + 1) * n]);
+            a.push(h[j]);
+        }
+        // Kept where it meets every constraint (a near-singular basis
+        // solved to rubbish does not).
+        if solve_square(&mut a, n) {
+            s.y.clear();
+            s.y.extend((0..n).map(|r| a[r * (n + 1) + n]));
+            if feasible(g, h, &s.y, p, n) {
+                std::mem::swap(&mut s.x, &mut s.y);
             }
         }
-        LpOutcome::Failed => LpOutcome::Failed,
+        // The multipliers of the basis' rows: a negative one is a row whose
+        // relaxation gains, so the vertex is not the optimum the tableau
+        // claims.
+        if proof == Proof::Certified && basis_multipliers(g, c, n, &s.basis, &mut a) {
+            let rows = (0..n).map(|r| a[r * (n + 1) + n]);
+            let size = rows.clone().fold(0.0, |m: f64, v| m.max(v.abs()));
+            certified = rows.into_iter().all(|v| v >= -MULTIPLIER_ROUNDING * size);
+        }
+        s.square = a;
+    }
+    let value = c.iter().zip(&s.x).map(|(c, x)| c * x).sum();
+    match (meets_rows(g, h, &s.x, p, n, FAILED_BEYOND), certified) {
+        (false, _) => Certified::MissesRows,
+        (true, true) => Certified::Yes(value),
+        (true, false) => Certified::NegativeMultipliers(value),
     }
 }
 
@@ -471,8 +567,10 @@ enum Phase {
 }
 
 /// Simplex iterations on the tableau with entering columns below
-/// `enter_below` and reduced costs below `-descent` as descents; false where
-/// the objective is unbounded (or the pivot bound is reached).
+/// `enter_below`, reduced costs below `-descent` as descents and the
+/// leaving row by `ratio`; false where the objective is unbounded (or the
+/// pivot bound is reached).
+#[allow(clippy::too_many_arguments)]
 fn run(
     t: &mut [f64],
     basis: &mut [usize],
@@ -481,10 +579,9 @@ fn run(
     enter_below: usize,
     descent: f64,
     phase: Phase,
+    ratio: RatioTest,
 ) -> bool {
-    let rhs = width - 1;
     let obj = rows * width;
-    let tol = 1e-12;
     'pivots: for count in 0..MAX_PIVOTS {
         // Dantzig's rule (the steepest reduced cost) first, Bland's (the
         // lowest index, which cannot cycle) after DANTZIG_PIVOTS pivots.
@@ -504,26 +601,12 @@ fn run(
             let Some((j, _)) = entering else {
                 return true;
             };
-            // The ratio test; ties to the lowest basic index.
-            let mut leave: Option<(usize, f64)> = None;
-            for r in 0..rows {
-                let p = t[r * width + j];
-                if p > tol {
-                    let ratio = t[r * width + rhs] / p;
-                    let better = match leave {
-                        None => true,
-                        Some((best, q)) => {
-                            let eps = tol * q.abs().max(1.0);
-                            ratio < q - eps || (ratio <= q + eps && basis[r] < basis[best])
-                        }
-                    };
-                    if better {
-                        leave = Some((r, ratio));
-                    }
-                }
-            }
+            let leave = match ratio {
+                RatioTest::Smallest => smallest_ratio(t, basis, rows, width, j),
+                RatioTest::Harris => harris_ratio(t, basis, rows, width, j),
+            };
             match (leave, phase) {
-                (Some((r, _)), _) => {
+                (Some(r), _) => {
                     pivot(t, basis, rows, width, r, j);
                     continue 'pivots;
                 }
@@ -536,6 +619,74 @@ fn run(
         }
     }
     false
+}
+
+/// Which row leaves the basis for an entering column.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum RatioTest {
+    /// The textbook test, [`smallest_ratio`].
+    Smallest,
+    /// Harris's two-pass test, [`harris_ratio`].
+    Harris,
+}
+
+/// Pivot entries at or below this are never pivots (the tableau's rows
+/// start at unit largest entry).
+const PIVOT_FLOOR: f64 = 1e-12;
+
+/// How far (of the unit-scaled right-hand side) a basic variable may go
+/// below zero in [`harris_ratio`]'s step, in exchange for a larger pivot.
+const HARRIS_SLACK: f64 = 1e-9;
+
+/// The leaving row of entering column `j` by the textbook ratio test: the
+/// smallest rhs_r / p_r over the pivot entries p_r > 0, ties to the lowest
+/// basic index (Bland's rule needs it so).
+fn smallest_ratio(t: &[f64], basis: &[usize], rows: usize, width: usize, j: usize) -> Option<usize> {
+    let rhs = width - 1;
+    let mut leave: Option<(usize, f64)> = None;
+    for r in 0..rows {
+        let p = t[r * width + j];
+        if p > PIVOT_FLOOR {
+            let ratio = t[r * width + rhs] / p;
+            let better = match leave {
+                None => true,
+                Some((best, q)) => {
+                    let eps = PIVOT_FLOOR * q.abs().max(1.0);
+                    ratio < q - eps || (ratio <= q + eps && basis[r] < basis[best])
+                }
+            };
+            if better {
+                leave = Some((r, ratio));
+            }
+        }
+    }
+    leave.map(|(r, _)| r)
+}
+
+/// The leaving row of entering column `j` by Harris's two-pass ratio test:
+/// the step bound theta = min (rhs_r + delta) / p_r over the pivot entries
+/// p_r > 0, then among the rows that block within theta the largest p_r,
+/// ties to the lowest basic index. The smallest ratio may sit on a pivot
+/// of 1e-12 in a column of 1e3, after which the tableau's right-hand side
+/// is off by 1e-2 and an optimum is claimed at a vertex that is not;
+/// Harris's test trades that for rows below zero by at most delta.
+fn harris_ratio(t: &[f64], basis: &[usize], rows: usize, width: usize, j: usize) -> Option<usize> {
+    let rhs = width - 1;
+    let theta = (0..rows)
+        .filter(|&r| t[r * width + j] > PIVOT_FLOOR)
+        .map(|r| (t[r * width + rhs].max(0.0) + HARRIS_SLACK) / t[r * width + j])
+        .fold(f64::INFINITY, f64::min);
+    let mut leave: Option<(usize, f64)> = None;
+    for r in 0..rows {
+        let p = t[r * width + j];
+        if p > PIVOT_FLOOR && t[r * width + rhs].max(0.0) / p <= theta {
+            let better = leave.is_none_or(|(best, q)| p > q || (p == q && basis[r] < basis[best]));
+            if better {
+                leave = Some((r, p));
+            }
+        }
+    }
+    leave.map(|(r, _)| r)
 }
 
 /// Whether column `j` is in the bit set `skipped` (columns below 64 only).
@@ -618,11 +769,29 @@ mod tests {
     fn free_variables_under_inequalities() {
         let mut s = LpScratch::default();
         let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
-        let out = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut s, false);
+        let out = maximise_free(
+            &g,
+            &[4.0, 6.0, 10.0, 10.0],
+            &[1.0, 1.0],
+            4,
+            2,
+            &mut s,
+            false,
+            Proof::Certified,
+        );
         let LpOutcome::Optimal(v) = out else { panic!("{out:?}") };
         assert!((v - 2.8).abs() < 1e-12 && (s.x[0] - 1.6).abs() < 1e-12 && (s.x[1] - 1.2).abs() < 1e-12);
         // variables (x, t): t - x <= 0, t + x <= 1
-        let out = maximise_free(&[-1.0, 1.0, 1.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], 2, 2, &mut s, false);
+        let out = maximise_free(
+            &[-1.0, 1.0, 1.0, 1.0],
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+            2,
+            2,
+            &mut s,
+            false,
+            Proof::Certified,
+        );
         assert_eq!(out, LpOutcome::Optimal(0.5));
         assert!(
             (s.x[0] - 0.5).abs() < 1e-15 && (s.x[1] - 0.5).abs() < 1e-15,
@@ -630,10 +799,19 @@ mod tests {
             s.x
         );
         // max x with x <= 1 + y only: unbounded
-        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s, false);
+        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s, false, Proof::Certified);
         assert_eq!(out, LpOutcome::Unbounded);
         // x <= -1 and -x <= -1: infeasible
-        let out = maximise_free(&[1.0, -1.0], &[-1.0, -1.0], &[1.0], 2, 1, &mut s, false);
+        let out = maximise_free(
+            &[1.0, -1.0],
+            &[-1.0, -1.0],
+            &[1.0],
+            2,
+            1,
+            &mut s,
+            false,
+            Proof::Certified,
+        );
         assert_eq!(out, LpOutcome::Infeasible);
     }
 
@@ -646,10 +824,19 @@ mod tests {
         for h in [[4.0, 6.0, 10.0, 10.0], [4.1, 5.9, 10.0, 10.0], [-30.0, 6.0, 10.0, 40.0]] {
             let mut cold = LpScratch::default();
             let mut warm = LpScratch::default();
-            let first = maximise_free(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut warm, false);
+            let first = maximise_free(
+                &g,
+                &[4.0, 6.0, 10.0, 10.0],
+                &[1.0, 1.0],
+                4,
+                2,
+                &mut warm,
+                false,
+                Proof::Certified,
+            );
             assert!(matches!(first, LpOutcome::Optimal(_)));
-            let a = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut cold, false);
-            let b = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut warm, true);
+            let a = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut cold, false, Proof::Certified);
+            let b = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut warm, true, Proof::Certified);
             let (LpOutcome::Optimal(a), LpOutcome::Optimal(b)) = (a, b) else {
                 panic!("{a:?} {b:?}")
             };
@@ -671,7 +858,7 @@ mod tests {
         let c = [1.0, 1.0];
         let mut s = LpScratch::default();
         assert_eq!(s.optimal_multipliers(&g, &c, 2), None);
-        let cold = maximise_free(&g, &h, &c, 4, 2, &mut s, false);
+        let cold = maximise_free(&g, &h, &c, 4, 2, &mut s, false, Proof::Certified);
         let (rows, y) = s.optimal_multipliers(&g, &c, 2).unwrap();
         let mut pairs: Vec<(usize, f64)> = rows.iter().copied().zip(y.iter().copied()).collect();
         pairs.sort_by_key(|p| p.0);
@@ -683,7 +870,7 @@ mod tests {
         for basis in [[1, 0], [2, 3], [0, 3]] {
             let mut warm = LpScratch::default();
             warm.set_warm_basis(&basis);
-            let out = maximise_free(&g, &h, &c, 4, 2, &mut warm, true);
+            let out = maximise_free(&g, &h, &c, 4, 2, &mut warm, true, Proof::Certified);
             assert_eq!(out, cold, "{basis:?}");
             assert!(
                 (warm.x[0] - 1.6).abs() < 1e-12 && (warm.x[1] - 1.2).abs() < 1e-12,

@@ -352,7 +352,7 @@ fn start(w: &[Vector6<f64>], s: &mut MarginScratch) -> bool {
 #[allow(clippy::unwrap_used, clippy::panic, clippy::cast_precision_loss)]
 mod tests {
     use super::*;
-    use crate::lp::{maximise_free, LpOutcome, LpScratch};
+    use crate::lp::{maximise_free, LpOutcome, LpScratch, Proof};
     use proptest::prelude::*;
 
     /// The same program through the dense simplex on (T, s) with the
@@ -388,7 +388,7 @@ mod tests {
         let mut c = vec![0.0; n];
         c[m] = 1.0;
         let mut s = LpScratch::default();
-        match maximise_free(&g, &h, &c, h.len(), n, &mut s, false) {
+        match maximise_free(&g, &h, &c, h.len(), n, &mut s, false, Proof::Certified) {
             LpOutcome::Optimal(v) => Some(v),
             _ => None,
         }
@@ -519,6 +519,33 @@ mod tests {
         lower[0] = t0 - 1.0;
         upper[0] = t0 + 1.0;
         check(&w, &f, &lower, &upper);
+    }
+
+    /// A program whose dense simplex met a pivot of 2e-12 in a column of
+    /// 4e3 under the textbook ratio test: its tableau ruined, it claimed an
+    /// optimum 33 N below the true one at a vertex whose multipliers are
+    /// negative. The certificate refuses it, and Harris's ratio test finds
+    /// the optimum.
+    #[test]
+    fn a_dense_simplex_ruined_by_a_tiny_pivot() {
+        let m = 16;
+        let f = Vector6::new(0.0, 0.0, 530.036_336_253_083_7 * m as f64 * 9.81, 0.0, 0.0, 0.0);
+        let lower = vec![50.0; m];
+        let upper: Vec<f64> = (0..m).map(|i| 5000.0 - 30.0 * (i % 4) as f64).collect();
+        let a = vec![1.0; m];
+        let b: Vec<f64> = (0..m)
+            .map(|i| 1.026_061_719_831_303_3 + 0.05 * (i % 3) as f64)
+            .collect();
+        let w = ring(m, 0.102_975_829_695_257_51, 0.3, 0.036_472_650_904_934_976);
+        let limits = Limits {
+            lower: &lower,
+            lower_slope: &a,
+            upper: &upper,
+            upper_slope: &b,
+        };
+        // The dense simplex answers (and check_sloped compares it).
+        assert!(dense(&w, &f, limits).is_some());
+        check_sloped(&w, &f, &lower, &a, &upper, &b);
     }
 
     proptest! {

@@ -38,7 +38,7 @@ use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::catenary_solve;
 use crate::ik::IkSolution;
-use crate::lp::{maximise_free, LpOutcome};
+use crate::lp::{maximise_free, LpOutcome, Proof};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -437,7 +437,7 @@ fn step_lp(
             whole
         }
     };
-    maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, warm)
+    maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, warm, Proof::Vertex)
 }
 
 /// Whether the step LP's solution keeps every cable's lowest tension at its

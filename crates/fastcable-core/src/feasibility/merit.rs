@@ -40,7 +40,7 @@ use super::tension::{finish, keep, start, Start};
 use crate::data::Data;
 use crate::error::Result;
 use crate::ik::IkSolution;
-use crate::lp::{maximise_free, LpOutcome};
+use crate::lp::{maximise_free, LpOutcome, Proof};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
@@ -188,7 +188,7 @@ fn merit_from(
         lp.c[m] = 1.0;
         lp.c[m + 1..].fill(-penalty);
         let p = lp.h.len();
-        let value = match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false) {
+        let value = match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false, Proof::Vertex) {
             LpOutcome::Optimal(v) => v,
             // Missed to the scale of a row that is all rounding (a cable on
             // its floor, a residual near zero), met to the program's.

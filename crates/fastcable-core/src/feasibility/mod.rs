@@ -35,7 +35,7 @@ use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::line_geometry_into;
 use crate::ik::{ik_into, IkSolution};
-use crate::lp::{maximise_free, LpOutcome};
+use crate::lp::{maximise_free, LpOutcome, Proof};
 use crate::margin_lp::{max_margin, Limits, MarginOutcome};
 use crate::model::{Manipulator, MIN_CABLES};
 use crate::options::KinematicsOptions;
@@ -273,7 +273,7 @@ pub(crate) fn dense_margin(
     lp.c.clear();
     lp.c.resize(n, 0.0);
     lp.c[k] = 1.0;
-    match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false) {
+    match maximise_free(&lp.g, &lp.h, &lp.c, p, n, &mut lp.scratch, false, Proof::Certified) {
         LpOutcome::Optimal(v) => {
             lp.tensions_out.clear();
             for i in 0..m {
