@@ -490,6 +490,76 @@ def test_margins_held_off_by_the_ground_match_scipy_with_a_ground() -> None:
             assert abs(margin - held["margin"]) <= 1e-5, (margin, held["margin"])
 
 
+def test_margins_a_linearisation_called_slack_reach_scipys_maximum() -> None:
+    # Far outside the two heavy rings' workspaces (poses of
+    # benches/answer_sweep.py), the first step program finds no step that
+    # keeps every cable above its floor: its linearisation has no taut
+    # distribution. The curves of sagging cables bend away from their
+    # tangents, and one exists: SciPy's maximum, held above the ground.
+    cases = [
+        (
+            heavy_ring(8, 0.3, 0.0, 213.0),
+            [
+                [
+                    1.8374549530555335,
+                    -2.271339030114447,
+                    7.955503107507224,
+                    0.022279195540504018,
+                    0.040954808802646736,
+                    0.0474433695797941,
+                ],
+                [
+                    2.0242197910149784,
+                    -2.721980879455077,
+                    8.055970331119884,
+                    0.017393594250018907,
+                    0.028932247278797105,
+                    0.0011725800589394014,
+                ],
+                [
+                    1.3186791541057672,
+                    -2.956785330859341,
+                    9.70406679754997,
+                    0.03428746212131838,
+                    -0.017257868195120672,
+                    -0.028979512821617703,
+                ],
+            ],
+        ),
+        (
+            heavy_ring(12, 0.15, 0.1, 320.0),
+            [
+                [
+                    2.5669034005933207,
+                    -2.9294369550607873,
+                    7.563523903638676,
+                    -0.006851394904034379,
+                    0.038004621062738705,
+                    -0.04678621380634959,
+                ],
+                [
+                    2.865169118075115,
+                    -2.4272051202129292,
+                    6.801942801525353,
+                    -0.004958475451018865,
+                    -0.003922026610262995,
+                    0.04125638546699316,
+                ],
+                [
+                    -2.7585460455765114,
+                    2.3425909787425656,
+                    10.162719325449885,
+                    0.023983670545004845,
+                    -0.042074261772250654,
+                    -0.04963430870101535,
+                ],
+            ],
+        ),
+    ]
+    for robot, q in cases:
+        assert_scipys_maximum_with_the_ground(robot, q)
+
+
 def test_margins_every_other_method_gave_up_on_reach_scipys_maximum() -> None:
     # Far outside two heavy rings' workspaces (rows of the seeded sweep of
     # benches/answer_sweep.py) every earlier method ran out of steps: the

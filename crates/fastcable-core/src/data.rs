@@ -84,6 +84,9 @@ pub(crate) struct LpData {
     pub(crate) high: Vec<f64>,
     pub(crate) rise: Vec<f64>,
     pub(crate) high_bound: Vec<f64>,
+    /// Whether a step program of this pose found no taut distribution in
+    /// its linearisation that no separating direction certified.
+    pub(crate) slack_uncertified: bool,
 }
 
 impl LpData {
@@ -117,6 +120,7 @@ impl LpData {
             high: Vec::with_capacity(m),
             rise: Vec::with_capacity(m),
             high_bound: Vec::with_capacity(m),
+            slack_uncertified: false,
         }
     }
 }

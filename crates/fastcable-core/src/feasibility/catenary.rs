@@ -29,7 +29,10 @@
 //!
 //! The floor (1e-3 of the platform's weight over m, the catenary IK's) keeps
 //! every cable taut: a pose whose cables cannot all be held taut has margin
-//! -inf, as for six cables.
+//! -inf, as for six cables. A step program with no step above the floors
+//! says so of its linearisation only; -inf is answered where a direction
+//! separates the load from every sum of the cables' curves (see `slack`),
+//! and otherwise only once every method has failed to find a distribution.
 
 use nalgebra::Vector2;
 
@@ -45,6 +48,7 @@ use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
 use crate::taut::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates};
 
+use super::slack::no_taut_equilibrium;
 use super::{affine_unknowns, distance, line_margin};
 
 /// The trust region's caps: a step may change a cable's lowest tension by
@@ -68,6 +72,7 @@ pub(super) fn catenary_margin_redundant(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<f64> {
+    data.lp.slack_uncertified = false;
     if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
         return Ok(margin);
     }
@@ -79,7 +84,15 @@ pub(super) fn catenary_margin_redundant(
         Err(e @ CableError::NotConverged { .. }) => match super::tension::tension_slp_boxed(model, q, data, opts, out)?
         {
             Some(margin) => Ok(margin),
-            None => super::merit::merit_slp(model, q, data, opts, out)?.ok_or(e),
+            None => match super::merit::merit_slp(model, q, data, opts, out)? {
+                Some(margin) => Ok(margin),
+                // No method found a taut distribution, and a step program
+                // found none in its linearisation, which no direction
+                // certified: -inf (the curves' sum can wrap around the load,
+                // and then no direction separates them).
+                None if data.lp.slack_uncertified => Ok(f64::NEG_INFINITY),
+                None => Err(e),
+            },
         },
         other => other,
     }
@@ -276,7 +289,18 @@ fn slp(
             }
         }
         if !stepped {
-            return Ok(f64::NEG_INFINITY);
+            // No step keeps every cable above its floor: -inf where no taut
+            // equilibrium exists at all (see `slack`), else this method
+            // gives up.
+            let floors = vec![floor; m];
+            if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts) {
+                return Ok(f64::NEG_INFINITY);
+            }
+            lp.slack_uncertified = true;
+            return Err(CableError::NotConverged {
+                iterations,
+                residual: f64::INFINITY,
+            });
         }
         // Where the optimum is not a vertex, the cables the margin does not
         // depend on keep moving within their trust regions (each program's

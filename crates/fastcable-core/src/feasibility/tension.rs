@@ -53,6 +53,7 @@ use crate::taut::{clear_of_ground, straight_start};
 
 use super::curve::{onto_tension, tangent, OnCurve};
 use super::face::{face_holds, face_step};
+use super::slack::no_taut_equilibrium;
 use super::{distance, line_margin};
 
 /// The largest share of its lowest tension by which one step may change a
@@ -250,7 +251,17 @@ fn slp(
                 // No distribution keeps every cable above its floor (a
                 // boxed program's says only that none does in the box).
                 LpOutcome::Infeasible if boxed.is_some() => return Ok(None),
-                LpOutcome::Infeasible => return Ok(Some(f64::NEG_INFINITY)),
+                // The linearisation has none: -inf where no taut
+                // equilibrium exists at all (see `slack`), else this
+                // method gives up.
+                LpOutcome::Infeasible => {
+                    // (Tried once a pose: a failed certificate fails again.)
+                    if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts) {
+                        return Ok(Some(f64::NEG_INFINITY));
+                    }
+                    lp.slack_uncertified = true;
+                    return Ok(None);
+                }
             }
             history.clear();
         } else if mode == Mode::Vertex {
