@@ -14,6 +14,7 @@ import fastcable as fc
 import numpy as np
 import pytest
 import reference as ref
+from robots import heavy_ring
 
 G = 9.81
 SLACK = next(code for code, name in fc.STATUS.items() if name == "slack cable")
@@ -308,3 +309,45 @@ def test_the_guide_model_file_example_loads() -> None:
     example["cables"] = example["cables"][:1] + cogiro["cables"][1:]
     robot = fc.Manipulator.from_dict(example)
     assert robot.n_cables == 8 and robot.tension_max[0] == 4000.0 and robot.pulley_radius[0] == 0.05
+
+
+def test_catenary_ik_answers_where_its_linearised_steps_said_slack() -> None:
+    # Near the edge of a heavy 8-cable ring's workspace (poses of
+    # benches/answer_sweep.py, margins of 1.1 to 1.5 N), the SQP's
+    # linearised steps found no admissible distribution and IK refused the
+    # pose as slack, while the margin's distribution is admissible. IK
+    # answers there, SciPy's distribution.
+    robot = heavy_ring(8, 0.3, 0.0, 213.0)
+    q = np.array(
+        [
+            [
+                1.7354852895160577,
+                0.34101294032394147,
+                7.334720375948161,
+                0.0054923659120623,
+                0.022929017286818523,
+                -0.0038899256326417886,
+            ],
+            [
+                -0.4237758402314249,
+                -2.1793962910937217,
+                9.982102435973863,
+                -0.037235747708754145,
+                -0.02496946413325342,
+                -0.04369078071566517,
+            ],
+            [
+                1.702888225297767,
+                -0.6959892815538746,
+                6.639919197090616,
+                0.015345303931084145,
+                0.02041899764095785,
+                -0.010594174786404321,
+            ],
+        ]
+    )
+    assert np.all(robot.wrench_feasible(q, "catenary").margin > 1.0)
+    ik = robot.ik(q, cable="catenary")
+    for i, p in enumerate(q):
+        want = reference_catenary(robot, p, "min_norm")
+        np.testing.assert_allclose(ik.lengths[i], want["lengths"], rtol=0, atol=1e-8)

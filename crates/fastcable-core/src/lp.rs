@@ -119,24 +119,11 @@ const MAX_PIVOTS: usize = 10_000;
 const DANTZIG_PIVOTS: usize = 50;
 
 /// Maximises `c . x` under `a x = b` (`a` row-major, `rows` x `cols`),
-/// `x >= 0`; `warm`: from the last call's optimal basis (of a problem of
-/// the same shape) where it is still feasible, which skips phase one.
-#[cfg(test)]
-pub(crate) fn maximise(
-    a: &[f64],
-    b: &[f64],
-    c: &[f64],
-    rows: usize,
-    cols: usize,
-    s: &mut LpScratch,
-    warm: bool,
-) -> LpOutcome {
-    maximise_with(a, b, c, rows, cols, s, warm, RatioTest::Smallest)
-}
-
-/// [`maximise`] with the ratio test `ratio`.
+/// `x >= 0`, the leaving rows by `ratio`; `warm`: from the last call's
+/// optimal basis (of a problem of the same shape) where it is still
+/// feasible, which skips phase one.
 #[allow(clippy::too_many_arguments)]
-fn maximise_with(
+fn maximise(
     a: &[f64],
     b: &[f64],
     c: &[f64],
@@ -277,7 +264,7 @@ pub(crate) fn maximise_free(
     // The textbook ratio test; where its vertex has a negative multiplier
     // (a tiny pivot ruined the tableau), Harris's, taken where it
     // certifies its optimum.
-    let outcome = match maximise_with(&a, c, &cost, n, p, s, warm, RatioTest::Smallest) {
+    let outcome = match maximise(&a, c, &cost, n, p, s, warm, RatioTest::Smallest) {
         LpOutcome::Optimal(_) => match primal_of_dual(g, h, c, p, n, s, proof) {
             Certified::Yes(value) => LpOutcome::Optimal(value),
             Certified::MissesRows => LpOutcome::Failed,
@@ -285,7 +272,7 @@ pub(crate) fn maximise_free(
                 // The textbook's answer stands where Harris's does not
                 // certify its own: the same vertex as always.
                 let textbook = (s.x.clone(), s.y.clone(), s.basis.clone(), s.optimal.clone());
-                let harris = maximise_with(&a, c, &cost, n, p, s, false, RatioTest::Harris);
+                let harris = maximise(&a, c, &cost, n, p, s, false, RatioTest::Harris);
                 let certified =
                     matches!(harris, LpOutcome::Optimal(_)).then(|| primal_of_dual(g, h, c, p, n, s, proof));
                 match certified {
@@ -718,10 +705,15 @@ fn pivot(t: &mut [f64], basis: &mut [usize], rows: usize, width: usize, r: usize
 mod tests {
     use super::*;
 
+    /// [`maximise_free`] with its optimum certified.
+    fn certified(g: &[f64], h: &[f64], c: &[f64], p: usize, n: usize, s: &mut LpScratch, warm: bool) -> LpOutcome {
+        maximise_free(g, h, c, p, n, s, warm, Proof::Certified)
+    }
+
     fn solve(a: &[f64], b: &[f64], c: &[f64]) -> (LpOutcome, Vec<f64>) {
         let (rows, cols) = (b.len(), c.len());
         let mut s = LpScratch::sized(rows, cols);
-        let out = maximise(a, b, c, rows, cols, &mut s, false);
+        let out = maximise(a, b, c, rows, cols, &mut s, false, RatioTest::Smallest);
         (out, s.x)
     }
 
@@ -752,7 +744,16 @@ mod tests {
     fn multipliers_of_the_rows() {
         let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
         let mut s = LpScratch::sized(2, 4);
-        let out = maximise(&a, &[4.0, 6.0], &[1.0, 1.0, 0.0, 0.0], 2, 4, &mut s, false);
+        let out = maximise(
+            &a,
+            &[4.0, 6.0],
+            &[1.0, 1.0, 0.0, 0.0],
+            2,
+            4,
+            &mut s,
+            false,
+            RatioTest::Smallest,
+        );
         assert_eq!(out, LpOutcome::Optimal(2.8));
         assert!(
             (s.y[0] - 0.4).abs() < 1e-12 && (s.y[1] - 0.2).abs() < 1e-12,
@@ -769,29 +770,11 @@ mod tests {
     fn free_variables_under_inequalities() {
         let mut s = LpScratch::default();
         let g = [1.0, 2.0, 3.0, 1.0, -1.0, 0.0, 0.0, -1.0];
-        let out = maximise_free(
-            &g,
-            &[4.0, 6.0, 10.0, 10.0],
-            &[1.0, 1.0],
-            4,
-            2,
-            &mut s,
-            false,
-            Proof::Certified,
-        );
+        let out = certified(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut s, false);
         let LpOutcome::Optimal(v) = out else { panic!("{out:?}") };
         assert!((v - 2.8).abs() < 1e-12 && (s.x[0] - 1.6).abs() < 1e-12 && (s.x[1] - 1.2).abs() < 1e-12);
         // variables (x, t): t - x <= 0, t + x <= 1
-        let out = maximise_free(
-            &[-1.0, 1.0, 1.0, 1.0],
-            &[0.0, 1.0],
-            &[0.0, 1.0],
-            2,
-            2,
-            &mut s,
-            false,
-            Proof::Certified,
-        );
+        let out = certified(&[-1.0, 1.0, 1.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], 2, 2, &mut s, false);
         assert_eq!(out, LpOutcome::Optimal(0.5));
         assert!(
             (s.x[0] - 0.5).abs() < 1e-15 && (s.x[1] - 0.5).abs() < 1e-15,
@@ -799,19 +782,10 @@ mod tests {
             s.x
         );
         // max x with x <= 1 + y only: unbounded
-        let out = maximise_free(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s, false, Proof::Certified);
+        let out = certified(&[1.0, -1.0], &[1.0], &[1.0, 0.0], 1, 2, &mut s, false);
         assert_eq!(out, LpOutcome::Unbounded);
         // x <= -1 and -x <= -1: infeasible
-        let out = maximise_free(
-            &[1.0, -1.0],
-            &[-1.0, -1.0],
-            &[1.0],
-            2,
-            1,
-            &mut s,
-            false,
-            Proof::Certified,
-        );
+        let out = certified(&[1.0, -1.0], &[-1.0, -1.0], &[1.0], 2, 1, &mut s, false);
         assert_eq!(out, LpOutcome::Infeasible);
     }
 
@@ -824,19 +798,10 @@ mod tests {
         for h in [[4.0, 6.0, 10.0, 10.0], [4.1, 5.9, 10.0, 10.0], [-30.0, 6.0, 10.0, 40.0]] {
             let mut cold = LpScratch::default();
             let mut warm = LpScratch::default();
-            let first = maximise_free(
-                &g,
-                &[4.0, 6.0, 10.0, 10.0],
-                &[1.0, 1.0],
-                4,
-                2,
-                &mut warm,
-                false,
-                Proof::Certified,
-            );
+            let first = certified(&g, &[4.0, 6.0, 10.0, 10.0], &[1.0, 1.0], 4, 2, &mut warm, false);
             assert!(matches!(first, LpOutcome::Optimal(_)));
-            let a = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut cold, false, Proof::Certified);
-            let b = maximise_free(&g, &h, &[1.0, 1.0], 4, 2, &mut warm, true, Proof::Certified);
+            let a = certified(&g, &h, &[1.0, 1.0], 4, 2, &mut cold, false);
+            let b = certified(&g, &h, &[1.0, 1.0], 4, 2, &mut warm, true);
             let (LpOutcome::Optimal(a), LpOutcome::Optimal(b)) = (a, b) else {
                 panic!("{a:?} {b:?}")
             };
@@ -858,7 +823,7 @@ mod tests {
         let c = [1.0, 1.0];
         let mut s = LpScratch::default();
         assert_eq!(s.optimal_multipliers(&g, &c, 2), None);
-        let cold = maximise_free(&g, &h, &c, 4, 2, &mut s, false, Proof::Certified);
+        let cold = certified(&g, &h, &c, 4, 2, &mut s, false);
         let (rows, y) = s.optimal_multipliers(&g, &c, 2).unwrap();
         let mut pairs: Vec<(usize, f64)> = rows.iter().copied().zip(y.iter().copied()).collect();
         pairs.sort_by_key(|p| p.0);
@@ -870,7 +835,7 @@ mod tests {
         for basis in [[1, 0], [2, 3], [0, 3]] {
             let mut warm = LpScratch::default();
             warm.set_warm_basis(&basis);
-            let out = maximise_free(&g, &h, &c, 4, 2, &mut warm, true, Proof::Certified);
+            let out = certified(&g, &h, &c, 4, 2, &mut warm, true);
             assert_eq!(out, cold, "{basis:?}");
             assert!(
                 (warm.x[0] - 1.6).abs() < 1e-12 && (warm.x[1] - 1.2).abs() < 1e-12,

@@ -48,7 +48,7 @@ use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
 use crate::taut::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates};
 
-use super::slack::no_taut_equilibrium;
+use super::slack::{no_taut_equilibrium, Range};
 use super::{affine_unknowns, distance, line_margin};
 
 /// The trust region's caps: a step may change a cable's lowest tension by
@@ -293,7 +293,7 @@ fn slp(
             // equilibrium exists at all (see `slack`), else this method
             // gives up.
             let floors = vec![floor; m];
-            if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts) {
+            if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts, Range::Taut) {
                 return Ok(f64::NEG_INFINITY);
             }
             lp.slack_uncertified = true;

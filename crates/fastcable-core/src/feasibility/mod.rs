@@ -26,7 +26,7 @@ mod catenary;
 mod curve;
 mod face;
 mod merit;
-mod slack;
+pub(crate) mod slack;
 mod tension;
 
 use nalgebra::Vector6;

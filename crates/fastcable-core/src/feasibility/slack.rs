@@ -44,17 +44,29 @@ const SEPARATION: f64 = 1e-6;
 /// Golden-section steps between a curve's samples.
 const REFINE: usize = 40;
 
+/// Which part of each cable's curve [`no_taut_equilibrium`] covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Range {
+    /// From the cable's floor up, without end (a taut distribution).
+    Taut,
+    /// From its t_min to where its highest tension passes t_max (an
+    /// admissible one; the floors are the t_min).
+    Limits,
+}
+
 /// Whether a direction separates `wrench` (the required wrench, N and N m)
-/// from every sum of the cables' curves above their `floors` (N) at the
-/// pose of `s` (its geometry and end-point maps; its states warm-start the
-/// curves). The step programs' storage in `lp` is overwritten.
-pub(super) fn no_taut_equilibrium(
+/// from every sum of the cables' curves over `range`, from their `floors`
+/// (N), at the pose of `s` (its geometry and end-point maps; its states
+/// warm-start the curves). The step programs' storage in `lp` is
+/// overwritten.
+pub(crate) fn no_taut_equilibrium(
     model: &Manipulator,
     s: &IkScratch,
     lp: &mut LpData,
     floors: &[f64],
     wrench: &Vector6<f64>,
     opts: &KinematicsOptions,
+    range: Range,
 ) -> bool {
     let cables = model.cables();
     let m = cables.len();
@@ -68,9 +80,14 @@ pub(super) fn no_taut_equilibrium(
     // Each cable's sampled wrenches, lowest tension first.
     let mut samples: Vec<Vec<(f64, Vector6<f64>)>> = Vec::with_capacity(m);
     for i in 0..m {
-        let Some(curve) = sample(&cables[i], s, i, floors[i], top, opts) else {
+        let stop = (range == Range::Limits).then_some(cables[i].tension_max);
+        let Some(curve) = sample(&cables[i], s, i, floors[i], top, stop, opts) else {
             return false;
         };
+        // The admissible range from its very start.
+        if range == Range::Limits && curve.first().is_none_or(|c| c.0 > floors[i]) {
+            return false;
+        }
         samples.push(curve);
     }
     // The program in (y, sigma): n = 6 + m unknowns.
@@ -93,6 +110,9 @@ pub(super) fn no_taut_equilibrium(
         else {
             return false;
         };
+        if range == Range::Limits {
+            continue;
+        }
         for direction in [at - below, bottom - above] {
             row.fill(0.0);
             row[..6].copy_from_slice(direction.as_slice());
@@ -126,11 +146,11 @@ pub(super) fn no_taut_equilibrium(
         let k = (0..values.len()).fold(0, |b, k| if values[k] > values[b] { k } else { b });
         // Still rising at the top sample, or at the lowest where that is
         // above the floor: no bound from the samples.
-        if k + 1 == values.len() || (k == 0 && curve[0].0 > floors[i]) {
+        if range == Range::Taut && (k + 1 == values.len() || (k == 0 && curve[0].0 > floors[i])) {
             return false;
         }
         let low = curve[k.saturating_sub(1)].0;
-        let high = curve[k + 1].0;
+        let high = curve[(k + 1).min(curve.len() - 1)].0;
         let Some(sup) = refine(&cables[i], s, i, curve[k], (low, high), &y, opts) else {
             return false;
         };
@@ -140,19 +160,21 @@ pub(super) fn no_taut_equilibrium(
 }
 
 /// Cable `i`'s wrenches on the platform at lowest tensions from `floor` to
-/// `top`, [`RATIO`] apart, in that order: from its state in `s` (at its
-/// lowest tension there) up, then down, each from its neighbour (a step
-/// that does not solve is split, down to a sixteenth); `None` where one
-/// does not solve.
+/// `top` (or the first whose highest tension passes `stop`), [`RATIO`]
+/// apart, in that order: from its state in `s` (at its lowest tension
+/// there) up, then down, each from its neighbour (a step that does not
+/// solve is split, down to a sixteenth); `None` where one does not solve.
+#[allow(clippy::too_many_arguments)]
 fn sample(
     spec: &CableSpec,
     s: &IkScratch,
     i: usize,
     floor: f64,
     top: f64,
+    stop: Option<f64>,
     opts: &KinematicsOptions,
 ) -> Option<Vec<(f64, Vector6<f64>)>> {
-    let middle = s.signed[i].clamp(floor, top);
+    let middle = s.signed[i].clamp(floor, stop.unwrap_or(top).max(floor));
     let first = point(spec, s, i, (s.state.forces[i], s.state.lengths[i]), middle, opts)?;
     let mut up = vec![(middle, wrench_of(s, i, &first))];
     let mut down = Vec::new();
@@ -182,6 +204,9 @@ fn sample(
             warm = (on.forces, on.length);
             theta = next;
             list.push((theta, wrench_of(s, i, &on)));
+            if factor > 1.0 && stop.is_some_and(|t| on.high > t) {
+                break;
+            }
         }
     }
     down.reverse();
@@ -321,7 +346,7 @@ mod tests {
             panic!("no start")
         };
         let wrench = required_wrench(model);
-        no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts)
+        no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, Range::Taut)
     }
 
     /// Above its anchors every cable pulls the platform down: the upward

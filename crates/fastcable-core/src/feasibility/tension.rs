@@ -53,7 +53,7 @@ use crate::taut::{clear_of_ground, straight_start};
 
 use super::curve::{onto_tension, tangent, OnCurve};
 use super::face::{face_holds, face_step};
-use super::slack::no_taut_equilibrium;
+use super::slack::{no_taut_equilibrium, Range};
 use super::{distance, line_margin};
 
 /// The largest share of its lowest tension by which one step may change a
@@ -256,7 +256,7 @@ fn slp(
                 // method gives up.
                 LpOutcome::Infeasible => {
                     // (Tried once a pose: a failed certificate fails again.)
-                    if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts) {
+                    if !lp.slack_uncertified && no_taut_equilibrium(model, s, lp, &floors, &wrench, opts, Range::Taut) {
                         return Ok(Some(f64::NEG_INFINITY));
                     }
                     lp.slack_uncertified = true;

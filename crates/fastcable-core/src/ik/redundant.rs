@@ -33,6 +33,7 @@ use crate::catenary::{self, EndForces, Evaluation};
 use crate::data::{Data, IkScratch};
 use crate::distribution::{self, Distribution};
 use crate::error::{CableError, Result};
+use crate::feasibility::slack;
 use crate::force::{catenary_cold_start, catenary_map_total, catenary_solve, CableModel};
 use crate::geometry::{cable_geometry_into, line_geometry_into};
 use crate::model::Manipulator;
@@ -73,9 +74,10 @@ enum Closure {
 /// the line model's answer; `iterations` counts both, within one budget).
 ///
 /// # Errors
-/// As the line IK ([`CableError::SlackCable`] where no distribution is
-/// admissible); [`CableError::NotConverged`] if the SQP does not converge
-/// within `opts.max_iterations` steps.
+/// As the line IK: [`CableError::SlackCable`] where no distribution is
+/// admissible (a catenary margin below zero, or its cheaper certificate;
+/// see [`by_margin`]); [`CableError::NotConverged`] if the SQP does not
+/// converge within `opts.max_iterations` steps at an admissible pose.
 pub(crate) fn ik_catenary_redundant(
     model: &Manipulator,
     q: &Pose,
@@ -84,16 +86,29 @@ pub(crate) fn ik_catenary_redundant(
     out: &mut IkSolution,
 ) -> Result<()> {
     // The pose and `data` are checked by `ik_catenary`, the only caller.
-    let s = &mut data.ik;
     let mut iterations = 0;
-    let mut lambda = seed(model, q, s, opts)?;
-    let residual = match sqp(model, s, opts, Closure::Coupled, &mut lambda, &mut iterations) {
+    let mut lambda = seed(model, q, &mut data.ik, opts)?;
+    let residual = match sqp(
+        model,
+        &mut data.ik,
+        opts,
+        Closure::Coupled,
+        &mut lambda,
+        &mut iterations,
+    ) {
         Ok(residual) => residual,
         Err(_) => {
-            lambda = seed(model, q, s, opts)?;
-            sqp(model, s, opts, Closure::Solved, &mut lambda, &mut iterations)?
+            lambda = seed(model, q, &mut data.ik, opts)?;
+            match sqp(model, &mut data.ik, opts, Closure::Solved, &mut lambda, &mut iterations) {
+                Ok(residual) => residual,
+                Err(e @ (CableError::SlackCable { .. } | CableError::NotConverged { .. })) => {
+                    by_margin(model, q, data, opts, out, &mut iterations, e)?
+                }
+                Err(e) => return Err(e),
+            }
         }
     };
+    let s = &mut data.ik;
     // Converged: the limits and the active set on the exact tensions (the
     // free lengths are those of the last evaluation, at the answer).
     let cables = model.cables();
@@ -123,6 +138,97 @@ pub(crate) fn ik_catenary_redundant(
         out,
     )?;
     above_ground(model, &s.geometry, out)
+}
+
+/// Where both SQPs give up (a linearised step without an admissible
+/// distribution says so of the linearisation only), the catenary margin
+/// decides: below zero, no distribution is admissible, and the cable that
+/// binds at the margin's distribution is refused (at -inf, the cable the
+/// line model loads least, which cannot be held taut); at zero or above,
+/// the SQP starts again from the margin's distribution, which is
+/// admissible. Before the margin, the cheap certificate of
+/// `feasibility::slack` over each cable's admissible states may refuse
+/// the pose. Returns the SQP's residual; not converged where it fails
+/// again at an admissible pose (and over pulleys, where the margin's
+/// lengths are not the SQP's free spans).
+fn by_margin(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+    iterations: &mut u32,
+    failure: CableError,
+) -> Result<Vector6<f64>> {
+    let cables = model.cables();
+    // The cable the line model loads least, with its tension there.
+    let least = |s: &IkScratch| {
+        let i = (0..cables.len()).fold(0, |b, i| if s.signed[i] < s.signed[b] { i } else { b });
+        (i, s.signed[i])
+    };
+    // First the cheap certificate: a direction that separates the load
+    // from every sum of the cables' admissible states (see
+    // `feasibility::slack`).
+    seed(model, q, &mut data.ik, opts)?;
+    let taut = 1e-3 * model.weight() / cables.len() as f64;
+    let floors: Vec<f64> = cables.iter().map(|c| c.tension_min.max(taut)).collect();
+    let wrench = required_wrench(model);
+    if cables.iter().all(|c| c.tension_max.is_finite())
+        && !model.has_pulleys()
+        && slack::no_taut_equilibrium(
+            model,
+            &data.ik,
+            &mut data.lp,
+            &floors,
+            &wrench,
+            opts,
+            slack::Range::Limits,
+        )
+    {
+        let (cable, tension) = least(&data.ik);
+        return Err(CableError::SlackCable { cable, tension });
+    }
+    let margin = crate::feasibility::wrench_margin(model, model, CableModel::Catenary, q, data, opts, out)?;
+    if margin == f64::NEG_INFINITY {
+        seed(model, q, &mut data.ik, opts)?;
+        let (cable, _) = least(&data.ik);
+        return Err(CableError::SlackCable { cable, tension: 0.0 });
+    }
+    if margin < 0.0 {
+        let mut binding = (f64::INFINITY, 0, 0.0);
+        for (i, spec) in cables.iter().enumerate() {
+            let free = crate::taut::free_length(spec, out.forces[i], out.lengths[i])?;
+            let (low, high) = catenary::tension_range(out.forces[i], free, spec.cable);
+            let (below, above) = (low - spec.tension_min, spec.tension_max - high);
+            if below.min(above) < binding.0 {
+                binding = (below.min(above), i, if below < above { low } else { high });
+            }
+        }
+        return Err(CableError::SlackCable {
+            cable: binding.1,
+            tension: binding.2,
+        });
+    }
+    // An admissible distribution exists: not converged, whatever the
+    // linearised steps said, where the SQP does not find the optimum.
+    let not_converged = CableError::NotConverged {
+        iterations: *iterations,
+        residual: match failure {
+            CableError::NotConverged { residual, .. } => residual,
+            _ => f64::INFINITY,
+        },
+    };
+    if model.has_pulleys() {
+        return Err(not_converged);
+    }
+    let mut lambda = seed(model, q, &mut data.ik, opts)?;
+    let s = &mut data.ik;
+    s.state.lengths.copy_from_slice(&out.lengths);
+    s.state.forces.copy_from_slice(&out.forces);
+    let mut restart = 1;
+    let residual = sqp(model, s, opts, Closure::Solved, &mut lambda, &mut restart).map_err(|_| not_converged)?;
+    *iterations += restart;
+    Ok(residual)
 }
 
 /// The SQP's start: the line model's first dual step (over the pulleys,
