@@ -38,7 +38,7 @@ use super::lumped::{Linearised, Lumped};
 use super::{inertia_of, lumped_start, ModeModel};
 use crate::catenary::end_tensions;
 use crate::data::{Data, WarmStart};
-use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian};
+use crate::equilibrium::{evaluate_at, forces_at, validate_lengths, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::model::Manipulator;
@@ -478,6 +478,28 @@ impl Simulation {
     fn forces_at(&mut self, body: &mut Body, lengths: &[f64], wrench: &Vector6<f64>, vel: &[f64]) -> Result<()> {
         match body {
             Body::Lumped(system) => system.set_lengths(&self.free_lengths(lengths)?, &self.weights, self.end_only()),
+            Body::QuasiStatic {
+                kind: CableModel::Catenary,
+                position,
+                rotation,
+            } => {
+                // A state recorded needs the cables' forces and energy, not
+                // their stiffness.
+                let warm = std::mem::take(&mut self.data.warm);
+                let evaluated = forces_at(
+                    &self.model,
+                    lengths,
+                    position,
+                    rotation,
+                    &warm,
+                    &self.opts.kinematics,
+                    &mut self.data.eval,
+                );
+                self.data.warm = warm;
+                evaluated?;
+                self.keep_warm(lengths);
+                Ok(())
+            }
             Body::QuasiStatic { .. } => self
                 .residual(
                     body,
@@ -779,21 +801,10 @@ impl Simulation {
                 );
                 self.data.warm = warm;
                 evaluated?;
-                let ev = &self.data.eval;
-                // Each cable's solve starts from its last answer, as the
-                // tracker's do.
                 if *kind == CableModel::Catenary {
-                    for (((w, c), g), l) in self.data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
-                        *w = Some(WarmStart {
-                            forces: c.ends,
-                            span: g.span,
-                            height: g.height,
-                            gain: c.gain,
-                            length: *l,
-                            length_rate: nalgebra::Vector2::zeros(),
-                        });
-                    }
+                    self.keep_warm(lengths);
                 }
+                let ev = &self.data.eval;
                 let k_euler = -wrench_jacobian(ev);
                 let e_inv = euler_rate_matrix(&q).try_inverse().ok_or(CableError::Singular {
                     what: "the Euler angles at beta = +-pi/2",
@@ -829,6 +840,23 @@ impl Simulation {
             r[3 + k] += gyro_m[k] - wrench[3 + k];
         }
         Ok(())
+    }
+
+    /// Each static catenary's next solve starts from its answer in
+    /// `self.data.eval`, as the tracker's do (with its gain, or the last
+    /// one where the evaluation took no stiffness).
+    fn keep_warm(&mut self, lengths: &[f64]) {
+        let ev = &self.data.eval;
+        for (((w, c), g), l) in self.data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
+            *w = Some(WarmStart {
+                forces: c.ends,
+                span: g.span,
+                height: g.height,
+                gain: c.gain,
+                length: *l,
+                length_rate: nalgebra::Vector2::zeros(),
+            });
+        }
     }
 
     fn end_only(&self) -> bool {
