@@ -351,3 +351,37 @@ def test_catenary_ik_answers_where_its_linearised_steps_said_slack() -> None:
     for i, p in enumerate(q):
         want = reference_catenary(robot, p, "min_norm")
         np.testing.assert_allclose(ik.lengths[i], want["lengths"], rtol=0, atol=1e-8)
+
+
+def test_catenary_ik_takes_shorter_steps_near_the_edge() -> None:
+    # A heavy 12-cable ring, margins of 0.6 and 1.2 N (poses of
+    # benches/answer_sweep.py): the SQP restarted from the margin's
+    # admissible distribution left it with full steps, and its next
+    # linearised limits admitted nothing. Shorter steps reach SciPy's
+    # distribution.
+    robot = heavy_ring(12, 0.15, 0.1, 320.0)
+    q = np.array(
+        [
+            [
+                1.705306178799536,
+                -1.1754071643975783,
+                7.376015828621136,
+                0.03335443175795461,
+                -0.01252840887972362,
+                0.01616968506376773,
+            ],
+            [
+                -1.0971950496110916,
+                -0.9150778580725796,
+                7.0388184849091315,
+                0.01235536233830044,
+                -0.01972614588442057,
+                0.02931585558694132,
+            ],
+        ]
+    )
+    assert np.all(robot.wrench_feasible(q, "catenary").margin > 0.5)
+    ik = robot.ik(q, cable="catenary")
+    for i, p in enumerate(q):
+        want = reference_catenary(robot, p, "min_norm")
+        np.testing.assert_allclose(ik.lengths[i], want["lengths"], rtol=0, atol=1e-8)

@@ -93,13 +93,22 @@ pub(crate) fn ik_catenary_redundant(
         &mut data.ik,
         opts,
         Closure::Coupled,
+        REACH,
         &mut lambda,
         &mut iterations,
     ) {
         Ok(residual) => residual,
         Err(_) => {
             lambda = seed(model, q, &mut data.ik, opts)?;
-            match sqp(model, &mut data.ik, opts, Closure::Solved, &mut lambda, &mut iterations) {
+            match sqp(
+                model,
+                &mut data.ik,
+                opts,
+                Closure::Solved,
+                REACH,
+                &mut lambda,
+                &mut iterations,
+            ) {
                 Ok(residual) => residual,
                 Err(e @ (CableError::SlackCable { .. } | CableError::NotConverged { .. })) => {
                     by_margin(model, q, data, opts, out, &mut iterations, e)?
@@ -221,15 +230,26 @@ fn by_margin(
     if model.has_pulleys() {
         return Err(not_converged);
     }
-    let mut lambda = seed(model, q, &mut data.ik, opts)?;
-    let s = &mut data.ik;
-    s.state.lengths.copy_from_slice(&out.lengths);
-    s.state.forces.copy_from_slice(&out.forces);
-    let mut restart = 1;
-    let residual = sqp(model, s, opts, Closure::Solved, &mut lambda, &mut restart).map_err(|_| not_converged)?;
-    *iterations += restart;
-    Ok(residual)
+    // Full steps from an admissible point may leave it (near the edge,
+    // the linearised limits of the next step admit nothing): shorter
+    // steps stay closer to the curves they linearise.
+    for reach in [REACH, 0.1 * REACH, 0.01 * REACH] {
+        let mut lambda = seed(model, q, &mut data.ik, opts)?;
+        let s = &mut data.ik;
+        s.state.lengths.copy_from_slice(&out.lengths);
+        s.state.forces.copy_from_slice(&out.forces);
+        let mut restart = 1;
+        let tried = sqp(model, s, opts, Closure::Solved, reach, &mut lambda, &mut restart);
+        *iterations += restart;
+        if let Ok(residual) = tried {
+            return Ok(residual);
+        }
+    }
+    Err(not_converged)
 }
+
+/// The longest step of a cable's length in one SQP step, relative to it.
+const REACH: f64 = 0.1;
 
 /// The SQP's start: the line model's first dual step (over the pulleys,
 /// where there are), its lengths and straight-cable forces in `s.state`,
@@ -255,13 +275,15 @@ fn seed(model: &Manipulator, q: &Pose, s: &mut IkScratch, opts: &KinematicsOptio
 }
 
 /// The SQP from `s.state` and the multipliers `lambda` until the KKT
-/// conditions hold; counts its steps in `iterations` and returns the
-/// platform's wrench residual at the answer.
+/// conditions hold, no step changing a length by more than `reach` of
+/// it; counts its steps in `iterations` and returns the platform's wrench
+/// residual at the answer.
 fn sqp(
     model: &Manipulator,
     s: &mut IkScratch,
     opts: &KinematicsOptions,
     closure: Closure,
+    reach: f64,
     lambda: &mut Vector6<f64>,
     iterations: &mut u32,
 ) -> Result<Vector6<f64>> {
@@ -341,6 +363,7 @@ fn sqp(
                 s.mid[i],
                 lambda,
                 opts.distribution,
+                reach,
             )?;
             if step.lower > step.upper {
                 return Err(CableError::SlackCable {
@@ -398,7 +421,8 @@ struct CableStep {
     column: Vector6<f64>,
     /// -phi_i' / sqrt(h_i).
     preferred: f64,
-    /// The bounds on sqrt(h_i) d_i: the linearised tension limits and 10% of the length.
+    /// The bounds on sqrt(h_i) d_i: the linearised tension limits and the
+    /// step's reach.
     lower: f64,
     upper: f64,
     /// sqrt(h_i).
@@ -414,7 +438,7 @@ struct CableStep {
 /// The step quantities of cable `spec` at forces `f`, length `l0`, its
 /// end-point map there with its free length and that length's derivatives
 /// in (H, V_A, l0), and closure residual `r` (m), with the equilibrium's
-/// multipliers `lambda`.
+/// multipliers `lambda`, the step bounded by `reach` of the length.
 ///
 /// # Errors
 /// [`CableError::Singular`] for a singular compliance.
@@ -429,6 +453,7 @@ fn cable_step(
     mid: f64,
     lambda: &Vector6<f64>,
     distribution: Distribution,
+    reach: f64,
 ) -> Result<CableStep> {
     let cable = spec.cable;
     let singular = CableError::Singular {
@@ -462,7 +487,7 @@ fn cable_step(
     let (_, dphi) = objective_rates(distribution, fc, rate, mid);
     let dfree = lh * rate.x + lv * rate.y + lt;
     let ((low, dlow), (high, dhigh)) = tension_rates(fc, rate, free, dfree, cable.w);
-    let (mut lo, mut hi) = (-0.1 * l0, 0.1 * l0);
+    let (mut lo, mut hi) = (-reach * l0, reach * l0);
     if dlow < 0.0 {
         hi = hi.min((low - spec.tension_min) / -dlow);
     }
@@ -533,7 +558,7 @@ mod tests {
                     let s = &mut data.ik;
                     let mut lambda = seed(&model, &q, s, &opts).unwrap();
                     let mut iterations = 0;
-                    let got = sqp(&model, s, &opts, closure, &mut lambda, &mut iterations)
+                    let got = sqp(&model, s, &opts, closure, REACH, &mut lambda, &mut iterations)
                         .map(|_| (s.state.lengths.clone(), s.active.clone()));
                     answers.push(got);
                 }
