@@ -471,6 +471,26 @@ def test_a_steady_wrench_moves_the_mean_pose_by_the_stiffness() -> None:
     assert mean == pytest.approx(static[0], rel=0.03)
 
 
+@pytest.mark.parametrize("cable", ["catenary", "lumped"])
+def test_a_sudden_load_is_followed_to_the_tolerance(cable: str) -> None:
+    # A 300 N load steps on at 0.5 s (two rows at one time). The step after
+    # it starts from the acceleration under the load: the path stays within
+    # a few rtol of its amplitude of a run at rtol 1e-9, as a smooth run
+    # does (from the acceleration before the jump it was 8-14 rtol off).
+    robot = fc.fast_model()
+    lengths = robot.ik(robot.home).lengths
+    t = np.r_[np.linspace(0.0, 0.5, 6), np.linspace(0.5, 2.5, 21)]
+    load = np.zeros((len(t), 6))
+    load[6:, 0] = 300.0
+    held = np.tile(lengths, (len(t), 1))
+    kw: dict[str, Any] = {"segments": 10} if cable == "lumped" else {}
+    ref = robot.simulate(t, held, cable, wrench=load, rtol=1e-9, atol=1e-12, **kw)
+    run = robot.simulate(t, held, cable, wrench=load, rtol=1e-4, atol=1e-7, **kw)
+    amplitude = np.ptp(ref.poses[6:, 0])
+    assert amplitude > 0.01
+    assert np.abs(run.poses[6:, 0] - ref.poses[6:, 0]).max() < 3e-4 * amplitude
+
+
 def test_tension_limits_are_checked_along_the_run() -> None:
     robot = fc.fast_model(tension_max=900.0)
     pose = robot.home

@@ -22,7 +22,8 @@
 //! motion across its cable (its motion along it, the axial waves, carried
 //! stably but not resolved, is left out). Rotations advance on the group,
 //! R_{n+1} = exp([dtheta]x) R_n. The steps stop only where the command
-//! bends or jumps; the states between come from the same quintic.
+//! bends or jumps (after a jump the next step starts from the acceleration
+//! under the new command); the states between come from the same quintic.
 //!
 //! Winches: a cable's unstrained free length follows its commanded length
 //! (linear over each interval), shared equally by its segments, so a smooth
@@ -256,16 +257,8 @@ impl Simulation {
             last_error: None,
             contraction: 1.0,
         };
-        let lengths = sim.lengths.clone();
-        let wrench = sim.wrench;
-        let mut body = sim.body.clone();
-        let vel = sim.vel.clone();
-        let mut residual = Vec::with_capacity(dim);
-        sim.residual(&mut body, &lengths, &wrench, &vec![0.0; dim], &vel, true, &mut residual)?;
-        // a_0 = M^-1 (f - g - gyro) at rest: the residual with no acceleration.
-        let mut a0: Vec<f64> = residual.iter().map(|r| -r).collect();
-        mass_solve(&sim.lin.arrow, &mut a0)?;
-        sim.acc = a0;
+        sim.accelerate()?;
+        let (body, vel) = (sim.body.clone(), sim.vel.clone());
         sim.energy = sim.total_energy(&body, &vel);
         sim.check_limits();
         Ok(sim)
@@ -452,12 +445,41 @@ impl Simulation {
             }
         }
         // The command at the stretch's end holds now (it jumps there when
-        // no time passes).
-        (self.lengths, self.wrench) = at(t1);
+        // no time passes, and so does the acceleration the next step
+        // starts from).
+        let (lengths, wrench) = at(t1);
+        let jumped = lengths != self.lengths || wrench != self.wrench;
+        (self.lengths, self.wrench) = (lengths, wrench);
         self.refresh()?;
+        if jumped {
+            self.accelerate()?;
+        }
         for _ in next..times.len() {
             record(self.sample());
         }
+        Ok(())
+    }
+
+    /// Sets the acceleration to the current state's under the current
+    /// command: a = M^-1 (f - g - gyro - damping), the residual with no
+    /// acceleration.
+    fn accelerate(&mut self) -> Result<()> {
+        let (lengths, wrench) = (self.lengths.clone(), self.wrench);
+        let mut body = self.body.clone();
+        let vel = self.vel.clone();
+        let mut residual = Vec::with_capacity(vel.len());
+        self.residual(
+            &mut body,
+            &lengths,
+            &wrench,
+            &vec![0.0; vel.len()],
+            &vel,
+            false,
+            &mut residual,
+        )?;
+        let mut a: Vec<f64> = residual.iter().map(|r| -r).collect();
+        mass_solve(&self.lin.arrow, &mut a)?;
+        self.acc = a;
         Ok(())
     }
 
