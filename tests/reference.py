@@ -1156,3 +1156,69 @@ def catenary_max_margin(
         raise RuntimeError("max-margin vertex: a negative multiplier (not the maximum)")
     l0, hh, va = prob.split(z[:n])
     return {"margin": z[n] * prob.force_scale, "lengths": l0, "H": hh, "V_A": va}
+
+
+def catenary_equilibrium_with_ground(
+    anchors: ArrayLike,
+    attachments: ArrayLike,
+    q: ArrayLike,
+    mass: float,
+    gravity: float,
+    ea: ArrayLike,
+    w: ArrayLike,
+    ground: float,
+    starts: int = 30,
+    seed: int = 0,
+) -> dict[str, AnyArray] | None:
+    """A taut catenary distribution holding pose ``q`` with every cable's
+    lowest point at or above ``ground`` (m), without tension limits, or None.
+
+    SLSQP on the closure and equilibrium equalities of
+    :func:`catenary_ik_distribution` and the clearance of
+    :func:`catenary_max_margin`, from ``starts`` straight seeds with
+    tensions drawn log-uniformly from 1e-2 to 10 times the platform's weight
+    over m (seeded by ``seed``); the first start that meets the equalities
+    to 1e-7 and the clearance to -1e-7 (scaled) answers.
+
+    Returns
+    -------
+    dict or None
+        ``lengths``, ``H``, ``V_A`` (m,) of the distribution found.
+    """
+    _, a_body, q_v = _geometry_inputs(anchors, attachments, q)
+    m = a_body.shape[0]
+    z_a = (a_body @ rotation(q_v).T + q_v[:3])[:, 2]
+    lo, hi = np.zeros(m), np.full(m, np.inf)
+    prob, chord = _catenary_problem(anchors, attachments, q, mass, gravity, ea, w, lo, hi, None)
+    w_v, ea_v = _per_cable(w, m, "w"), _per_cable(ea, m, "ea")
+    n = 3 * m
+
+    def clearance(y: Array) -> Array:
+        l0, hh, va = prob.split(y)
+        s = np.clip(-va / w_v, 0.0, l0)
+        dip = (va * s + w_v * s**2 / 2) / ea_v + (
+            np.hypot(hh, va + w_v * s) - np.hypot(hh, va)
+        ) / w_v
+        return (z_a + dip - ground) / prob.len_scale
+
+    rng = np.random.default_rng(seed)
+    for _ in range(starts):
+        tension = prob.force_scale * 10.0 ** rng.uniform(-2.0, 1.0, m)
+        y0 = _line_seed(prob, tension, chord)
+        res = minimize(
+            lambda y, y0=y0: float(np.sum((y - y0) ** 2)) / n,
+            y0,
+            jac=lambda y, y0=y0: 2.0 * (y - y0) / n,
+            method="SLSQP",
+            bounds=[(1e-9, None)] * (2 * m) + [(None, None)] * m,
+            constraints=[
+                {"type": "eq", "fun": lambda y: prob.eq(y)[0], "jac": lambda y: prob.eq(y)[1]},
+                {"type": "ineq", "fun": clearance},
+            ],
+            options=_SLSQP_OPTIONS,
+        )
+        y = np.asarray(res.x, dtype=float)
+        if np.max(np.abs(prob.eq(y)[0])) <= 1e-7 and np.min(clearance(y)) >= -1e-7:
+            l0, hh, va = prob.split(y)
+            return {"lengths": l0, "H": hh, "V_A": va}
+    return None

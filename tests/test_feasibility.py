@@ -730,6 +730,36 @@ def test_a_simplex_that_loses_its_way_is_a_rejected_step() -> None:
     assert_scipys_maximum_with_the_ground(robot, q)
 
 
+def test_a_suspended_platform_too_light_for_its_cables_has_margin_minus_inf() -> None:
+    # Low in the corners of ring-12 (poses of benches/answer_sweep.py's
+    # seeds 1-6), the line model holds the platform, but every catenary
+    # clear of the ground pulls up more than it weighs. No method finds a
+    # distribution, and the vertical balance bounds the tensions enough to
+    # certify -inf; SciPy finds no taut distribution clear of the ground
+    # from 12 starts. At the next pose it does (the margin there is one the
+    # solvers still miss), and at two feasible ones beside them too.
+    robot = heavy_ring(12, 0.15, 0.1, 320.0)
+    none = [
+        [-2.5462937, -2.10672983, 6.37869549, 0.04678299, -0.00991467, -0.04720509],
+        [-2.73465288, 2.41301144, 6.3373314, -0.03284324, -0.04056677, 0.0469765],
+        [-2.97390491, -2.97362256, 6.78907009, 0.04313966, 0.02249804, 0.03800749],
+        [-2.76915792, -2.9068082, 6.84251326, 0.02685443, -0.01267985, -0.04540228],
+    ]
+    some = [
+        [-2.40872026, -2.25642731, 7.17876892, 0.02901707, -0.04385504, -0.03346512],
+        [0.0, 0.0, 9.0, 0.0, 0.0, 0.0],
+        [-2.0, -1.8, 7.5, 0.03, -0.01, -0.04],
+    ]
+    got = robot.wrench_feasible(none, "catenary")
+    assert np.all(got.margin == -np.inf)
+    args = (robot.towers, robot.attachments)
+    physics = (robot.mass, robot.gravity, robot.ea, robot.w, robot.ground)
+    for p in none:
+        assert ref.catenary_equilibrium_with_ground(*args, p, *physics, starts=12) is None
+    for p in some:
+        assert ref.catenary_equilibrium_with_ground(*args, p, *physics, starts=12) is not None
+
+
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
     # seeded poses each, most far outside the workspace: every row gets its

@@ -91,11 +91,34 @@ pub(super) fn catenary_margin_redundant(
                 // certified: -inf (the curves' sum can wrap around the load,
                 // and then no direction separates them).
                 None if data.lp.slack_uncertified => Ok(f64::NEG_INFINITY),
+                // Every method took steps and none settled: -inf where a
+                // direction separates the load from every sum of the
+                // cables' curves.
+                None if no_taut_anywhere(model, q, data, opts)? => Ok(f64::NEG_INFINITY),
                 None => Err(e),
             },
         },
         other => other,
     }
+}
+
+/// Whether a direction separates the load at pose `q` from every sum of
+/// the cables' curves from their floors up (see `slack`), the curves taken
+/// through the line model's optimal distribution.
+fn no_taut_anywhere(model: &Manipulator, q: &Pose, data: &mut Data, opts: &KinematicsOptions) -> Result<bool> {
+    let super::tension::Start::Floors(floors) = super::tension::start(model, q, data, opts, true)? else {
+        return Ok(false);
+    };
+    let wrench = required_wrench(model);
+    Ok(no_taut_equilibrium(
+        model,
+        &data.ik,
+        &mut data.lp,
+        &floors,
+        &wrench,
+        opts,
+        Range::Suspended,
+    ))
 }
 
 /// The SLP from the line model's optimum; `solved`: every cable that a step

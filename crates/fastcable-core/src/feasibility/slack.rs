@@ -44,6 +44,9 @@ const SEPARATION: f64 = 1e-6;
 /// Golden-section steps between a curve's samples.
 const REFINE: usize = 40;
 
+/// The most pieces [`Range::Suspended`]'s branch and bound tries.
+const NODES: usize = 64;
+
 /// Which part of each cable's curve [`no_taut_equilibrium`] covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Range {
@@ -52,6 +55,10 @@ pub(crate) enum Range {
     /// From its t_min to where its highest tension passes t_max (an
     /// admissible one; the floors are the t_min).
     Limits,
+    /// From the cable's floor to where its vertical pull alone would carry
+    /// more than the load leaves it: a taut distribution of a robot whose
+    /// every cable rises to its anchor (see [`cap_by_vertical_balance`]).
+    Suspended,
 }
 
 /// Whether a direction separates `wrench` (the required wrench, N and N m)
@@ -85,23 +92,51 @@ pub(crate) fn no_taut_equilibrium(
             return false;
         };
         // The admissible range from its very start.
-        if range == Range::Limits && curve.first().is_none_or(|c| c.0 > floors[i]) {
+        if range != Range::Taut && curve.first().is_none_or(|c| c.0 > floors[i]) {
             return false;
         }
         samples.push(curve);
     }
+    if range == Range::Suspended {
+        return branch_and_bound(cables, s, lp, samples, wrench, load, opts);
+    }
+    separates(cables, s, lp, &samples, floors, wrench, load, opts, range)
+}
+
+/// Whether a direction separates `wrench` from every sum of the cables'
+/// sampled curves `samples` (over `range`, from `floors`), with each
+/// cable's sup refined between its samples.
+#[allow(clippy::too_many_arguments)]
+fn separates(
+    cables: &[CableSpec],
+    s: &IkScratch,
+    lp: &mut LpData,
+    samples: &[Vec<(f64, Vector6<f64>)>],
+    floors: &[f64],
+    wrench: &Vector6<f64>,
+    load: f64,
+    opts: &KinematicsOptions,
+    range: Range,
+) -> bool {
+    let m = samples.len();
     // The program in (y, sigma): n = 6 + m unknowns.
     let n = 6 + m;
     lp.g.clear();
     lp.h.clear();
     let mut row = vec![0.0; n];
     for (i, curve) in samples.iter().enumerate() {
+        if curve.is_empty() {
+            return false;
+        }
         for (_, a) in curve {
             row.fill(0.0);
             row[..6].copy_from_slice(a.as_slice());
             row[6 + i] = -1.0;
             lp.g.extend_from_slice(&row);
             lp.h.push(0.0);
+        }
+        if range != Range::Taut {
+            continue;
         }
         // Both ends' directions: y . a_i must not grow beyond the top
         // sample, nor below the lowest.
@@ -110,9 +145,6 @@ pub(crate) fn no_taut_equilibrium(
         else {
             return false;
         };
-        if range == Range::Limits {
-            continue;
-        }
         for direction in [at - below, bottom - above] {
             row.fill(0.0);
             row[..6].copy_from_slice(direction.as_slice());
@@ -157,6 +189,121 @@ pub(crate) fn no_taut_equilibrium(
         reach += sup.max(values[k]);
     }
     y.dot(wrench) - reach > SEPARATION * load * y.norm()
+}
+
+/// [`Range::Suspended`]: the curves cut by the vertical balance, and where
+/// no direction separates the load from their sums, split in two at the
+/// middle sample of the longest (the upper half raises that cable's floor,
+/// and with it cuts the others further), to at most [`NODES`] pieces. True
+/// where every piece is certified.
+fn branch_and_bound(
+    cables: &[CableSpec],
+    s: &IkScratch,
+    lp: &mut LpData,
+    samples: Vec<Vec<(f64, Vector6<f64>)>>,
+    wrench: &Vector6<f64>,
+    load: f64,
+    opts: &KinematicsOptions,
+) -> bool {
+    // The samples end at REACH times the load: each must pass its cap there,
+    // or its curve is not bounded by the balance.
+    let least: f64 = samples.iter().map(|c| c.first().map_or(f64::NAN, |p| p.1[2])).sum();
+    if samples
+        .iter()
+        .any(|c| !c.last().is_some_and(|p| p.1[2] > wrench[2] - (least - c[0].1[2])))
+    {
+        return false;
+    }
+    let mut pieces = vec![samples];
+    let mut tried = 0;
+    while let Some(mut piece) = pieces.pop() {
+        tried += 1;
+        if tried > NODES {
+            return false;
+        }
+        match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], SEPARATION * load, opts) {
+            Some(true) => {}
+            // No equilibrium in this piece at all.
+            Some(false) => continue,
+            None => return false,
+        }
+        let floors: Vec<f64> = piece.iter().map(|c| c[0].0).collect();
+        if separates(cables, s, lp, &piece, &floors, wrench, load, opts, Range::Suspended) {
+            continue;
+        }
+        let i = (0..piece.len()).fold(0, |b, i| if piece[i].len() > piece[b].len() { i } else { b });
+        if piece[i].len() < 3 {
+            return false;
+        }
+        let middle = piece[i].len() / 2;
+        let mut lower = piece.clone();
+        lower[i].truncate(middle + 1);
+        piece[i].drain(..middle);
+        pieces.push(lower);
+        pieces.push(piece);
+    }
+    true
+}
+
+/// Cuts each cable's sampled curve (from its floor up) where its vertical
+/// pull alone would carry more than the load leaves it.
+///
+/// Where every cable rises to its anchor, its pull V_i on the platform
+/// grows with its tension, and in any equilibrium the pulls sum to the
+/// load's vertical component f_z; so V_i <= f_z - sum_{j != i} V_j(floor_j),
+/// which bounds cable i's tension. Each curve ends at the first state past
+/// that cap (bisected to 1e-9 of its tension), so the cut curves cover
+/// every equilibrium. `Some(false)` where the floors' pulls alone pass
+/// f_z (by `margin`, N): no equilibrium at all; `None` where a cable does
+/// not rise, a sampled pull does not grow or a state does not solve. A
+/// curve that ends below its cap is left as it is.
+fn cap_by_vertical_balance(
+    cables: &[CableSpec],
+    s: &IkScratch,
+    samples: &mut [Vec<(f64, Vector6<f64>)>],
+    f_z: f64,
+    margin: f64,
+    opts: &KinematicsOptions,
+) -> Option<bool> {
+    if s.geometry.iter().any(|g| g.height <= 0.0) || samples.iter().any(|c| c.windows(2).any(|w| w[1].1[2] < w[0].1[2]))
+    {
+        return None;
+    }
+    let least: f64 = samples.iter().map(|c| c.first().map_or(f64::NAN, |p| p.1[2])).sum();
+    if !least.is_finite() {
+        return None;
+    }
+    if least - f_z > margin {
+        return Some(false);
+    }
+    for (i, curve) in samples.iter_mut().enumerate() {
+        let cap = f_z - (least - curve[0].1[2]);
+        let Some(k) = curve.iter().position(|p| p.1[2] > cap) else {
+            // Already cut below the cap (a piece of a cut curve).
+            continue;
+        };
+        if k == 0 {
+            // Only the floor's state, at the cap to within `margin`.
+            curve.truncate(1);
+            continue;
+        }
+        let (mut low, mut high) = (curve[k - 1], curve[k]);
+        let mut warm = point(&cables[i], s, i, (s.state.forces[i], s.state.lengths[i]), low.0, opts)?;
+        while high.0 - low.0 > 1e-9 * high.0 {
+            let mid = (low.0 * high.0).sqrt();
+            let on = point(&cables[i], s, i, (warm.forces, warm.length), mid, opts)?;
+            let a = wrench_of(s, i, &on);
+            if a[2] > cap {
+                high = (mid, a);
+            } else {
+                low = (mid, a);
+                warm = on;
+            }
+        }
+        curve.truncate(k);
+        curve.push(high);
+    }
+    Some(true)
 }
 
 /// Cable `i`'s wrenches on the platform at lowest tensions from `floor` to
@@ -316,37 +463,91 @@ mod tests {
 
     use super::super::tension::{start, Start};
 
-    /// Eight of FAST's cables from a 20 m circle at 18 m to a 0.5 m
-    /// platform circle turned by +-0.3 rad, 213 kg, limits 300-1400 N,
-    /// the ground at 0 (the tests' `heavy_ring(8, 0.3, 0.0, 213.0)`).
-    fn ring8() -> Manipulator {
+    /// `m` of FAST's cables from a 20 m circle at 18 m to a 0.5 m platform
+    /// circle turned by -+`offset` (rad) and raised by -+`dz` (m) in turn,
+    /// a platform of `mass` (kg), limits 300-1400 N, the ground at 0 (the
+    /// tests' `heavy_ring(m, offset, dz, mass)`).
+    fn ring(m: u32, offset: f64, dz: f64, mass: f64) -> Manipulator {
         let cable = Manipulator::fast().cables()[0].cable;
-        let cables = (0..8)
+        let cables = (0..m)
             .map(|i| {
-                let theta = std::f64::consts::TAU * f64::from(i) / 8.0;
-                let a = theta + if i % 2 == 1 { 0.3 } else { -0.3 };
+                let theta = std::f64::consts::TAU * f64::from(i) / f64::from(m);
+                let sign = if i % 2 == 1 { 1.0 } else { -1.0 };
+                let a = theta + sign * offset;
                 CableSpec::new(
                     [20.0 * theta.cos(), 20.0 * theta.sin(), 18.0],
-                    [0.5 * a.cos(), 0.5 * a.sin(), 0.0],
+                    [0.5 * a.cos(), 0.5 * a.sin(), sign * dz],
                     cable,
                 )
                 .with_limits(300.0, 1400.0)
             })
             .collect();
-        Manipulator::new(cables, 213.0, 9.81, [0.0, 0.0, 9.0, 0.0, 0.0, 0.0])
+        Manipulator::new(cables, mass, 9.81, [0.0, 0.0, 9.0, 0.0, 0.0, 0.0])
             .unwrap()
             .with_ground(0.0)
             .unwrap()
     }
 
-    fn certified(model: &Manipulator, q: &Pose) -> bool {
+    fn ring8() -> Manipulator {
+        ring(8, 0.3, 0.0, 213.0)
+    }
+
+    fn ring12() -> Manipulator {
+        ring(12, 0.15, 0.1, 320.0)
+    }
+
+    /// Whether `range` certifies pose `q`, from the floors that clear the
+    /// ground where `ground`.
+    fn certified_over(model: &Manipulator, q: &Pose, ground: bool, range: Range) -> bool {
         let mut data = Data::new(model);
         let opts = KinematicsOptions::default();
-        let Start::Floors(floors) = start(model, q, &mut data, &opts, false).unwrap() else {
+        let Start::Floors(floors) = start(model, q, &mut data, &opts, ground).unwrap() else {
             panic!("no start")
         };
         let wrench = required_wrench(model);
-        no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, Range::Taut)
+        no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, range)
+    }
+
+    fn certified(model: &Manipulator, q: &Pose) -> bool {
+        certified_over(model, q, false, Range::Taut)
+    }
+
+    /// Low in a corner of `ring-12`, every cable clear of the ground pulls
+    /// up more than the platform weighs, but the line model holds the pose
+    /// (its chords' cone holds the load, so no direction bounds the
+    /// unlimited curves): the vertical balance bounds each cable's tension,
+    /// and the bounded curves, split 21 times, are separated from the load.
+    /// SciPy finds no such equilibrium from 30 starts
+    /// (`tests/test_feasibility.py`).
+    #[test]
+    fn a_suspended_platform_too_light_for_its_cables_has_no_equilibrium() {
+        let q = [
+            -2.546_293_7,
+            -2.106_729_83,
+            6.378_695_49,
+            0.046_782_99,
+            -0.009_914_67,
+            -0.047_205_09,
+        ];
+        let robot = ring12();
+        assert!(!certified_over(&robot, &q, true, Range::Taut));
+        assert!(certified_over(&robot, &q, true, Range::Suspended));
+    }
+
+    /// Where a taut distribution clear of the ground exists (SciPy's,
+    /// `tests/test_feasibility.py`), no piece of the bounded curves is
+    /// separated from the load.
+    #[test]
+    fn no_bounded_certificate_where_an_equilibrium_exists() {
+        let q = [
+            -2.408_720_26,
+            -2.256_427_31,
+            7.178_768_92,
+            0.029_017_07,
+            -0.043_855_04,
+            -0.033_465_12,
+        ];
+        assert!(!certified_over(&ring12(), &q, true, Range::Suspended));
     }
 
     /// Above its anchors every cable pulls the platform down: the upward
