@@ -73,27 +73,41 @@ pub(super) fn catenary_margin_redundant(
     out: &mut IkSolution,
 ) -> Result<f64> {
     data.lp.slack_uncertified = false;
+    // Where a step program first finds no taut step, whether the vertical
+    // balance certifies that none exists (then no other method need look).
+    let mut balance_tried = false;
+    let mut by_balance = |data: &mut Data| -> Result<bool> {
+        if !data.lp.slack_uncertified || balance_tried {
+            return Ok(false);
+        }
+        balance_tried = true;
+        no_taut_anywhere(model, q, data, opts)
+    };
     if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
         return Ok(margin);
     }
+    if by_balance(data)? {
+        return Ok(f64::NEG_INFINITY);
+    }
     let not_converged = match slp(model, q, data, opts, false, out) {
+        Err(CableError::NotConverged { .. }) if by_balance(data)? => return Ok(f64::NEG_INFINITY),
         Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),
         other => other,
     };
     match not_converged {
+        Err(CableError::NotConverged { .. }) if by_balance(data)? => Ok(f64::NEG_INFINITY),
         Err(e @ CableError::NotConverged { .. }) => match super::tension::tension_slp_boxed(model, q, data, opts, out)?
         {
             Some(margin) => Ok(margin),
             None => match super::merit::merit_slp(model, q, data, opts, out)? {
                 Some(margin) => Ok(margin),
                 // No method found a taut distribution, and a step program
-                // found none in its linearisation, which no direction
-                // certified: -inf (the curves' sum can wrap around the load,
-                // and then no direction separates them).
+                // found none in its linearisation, which no certificate
+                // confirmed: -inf (the bounded curves' sum can wrap around
+                // the load, and then no direction separates them).
                 None if data.lp.slack_uncertified => Ok(f64::NEG_INFINITY),
-                // Every method took steps and none settled: -inf where a
-                // direction separates the load from every sum of the
-                // cables' curves.
+                // Every method took steps and none settled: -inf where the
+                // vertical balance certifies it.
                 None if no_taut_anywhere(model, q, data, opts)? => Ok(f64::NEG_INFINITY),
                 None => Err(e),
             },
