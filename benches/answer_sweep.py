@@ -5,9 +5,10 @@ Usage::
     python benches/answer_sweep.py [--n 200000] [--seed 0]
 
 Poses far outside each robot's workspace, with ``on_error="mask"``; the
-table counts each status of ``fastcable.STATUS`` (slack includes a cable
-that would sag below the ground). Models: FAST 40 m over |x|, |y| <= 6 m,
-z 3-15 m, tilts <= 0.2 rad; fast-500m and CoGiRo over boxes of the same
+table counts each status of ``fastcable.STATUS``, the margins at -inf,
+and of the rows refused (slack, or -inf) those the ground alone refuses
+(the same robot without its ground answers them). Models: FAST 40 m over
+|x|, |y| <= 6 m, z 3-15 m, tilts <= 0.2 rad; fast-500m and CoGiRo over boxes of the same
 proportion about their home poses; two redundant robots with FAST's heavy
 cables (``tests/robots.py``: 8 and 12 cables on a 20 m ring) over +-3 m,
 tilts <= 0.05 rad. A row "not converged" is one the solver gave up on; the
@@ -17,6 +18,7 @@ goal is none.
 from __future__ import annotations
 
 import argparse
+import copy
 import sys
 import time
 from pathlib import Path
@@ -36,11 +38,37 @@ def box(rng: np.random.Generator, n: int, centre, half, tilt: float) -> np.ndarr
     return q
 
 
+SLACK = next(code for code, name in fc.STATUS.items() if name == "slack cable")
+
+
 def counts(status: np.ndarray) -> str:
     return ", ".join(
         f"{fc.STATUS[int(s)]} {int(c)}"
         for s, c in zip(*np.unique(status, return_counts=True), strict=True)
     )
+
+
+def without_ground(robot: fc.Manipulator) -> fc.Manipulator:
+    """The same robot with no ground: its cables may sag to any depth."""
+    config = copy.deepcopy(robot.config)
+    config.get("environment", {}).pop("ground_z_m", None)
+    return fc.Manipulator.from_dict(config)
+
+
+def held_off_by_the_ground(robot: fc.Manipulator, q: np.ndarray, call: str, out) -> int:
+    """Of the rows refused (IK: a slack cable; margin: -inf), how many the
+    robot without its ground answers: those the ground alone refuses."""
+    if call == "ik":
+        refused = np.flatnonzero(out.status == SLACK)
+        if not len(refused):
+            return 0
+        again = without_ground(robot).ik(q[refused], on_error="mask").status
+        return int(np.count_nonzero(again == 0))
+    refused = np.flatnonzero((out.status == 0) & (out.margin == -np.inf))
+    if not len(refused):
+        return 0
+    again = without_ground(robot).wrench_feasible(q[refused], "catenary", on_error="mask")
+    return int(np.count_nonzero((again.status == 0) & (again.margin > -np.inf)))
 
 
 def main() -> None:
@@ -78,11 +106,18 @@ def main() -> None:
         for call in what:
             t0 = time.perf_counter()
             if call == "ik":
-                status = robot.ik(q, on_error="mask").status
+                out = robot.ik(q, on_error="mask")
             else:
-                status = robot.wrench_feasible(q, "catenary", on_error="mask").status
+                out = robot.wrench_feasible(q, "catenary", on_error="mask")
             took = time.perf_counter() - t0
-            print(f"{name:9} catenary {call:6} {n:7d} rows: {counts(status)} ({took:.1f} s)")
+            extra = ""
+            if robot.ground is not None:
+                extra = f"; of the refused, held off by the ground {held_off_by_the_ground(robot, q, call, out)}"
+            if call == "margin":
+                extra = f", at -inf {int(np.count_nonzero(out.margin == -np.inf))}" + extra
+            print(
+                f"{name:9} catenary {call:6} {n:7d} rows: {counts(out.status)}{extra} ({took:.1f} s)"
+            )
 
 
 if __name__ == "__main__":
