@@ -760,6 +760,57 @@ def test_a_suspended_platform_too_light_for_its_cables_has_margin_minus_inf() ->
         assert ref.catenary_equilibrium_with_ground(*args, p, *physics, starts=12) is not None
 
 
+def test_margins_no_certificate_refuses_start_again_in_wider_bands() -> None:
+    # Poses of benches/answer_sweep.py's seed 0 where a step program found
+    # no taut step, no certificate confirmed it and every first start gave
+    # up: the penalty SLP's restarts in wider bands find SciPy's maximum
+    # (they were answered -inf).
+    ring8 = heavy_ring(8, 0.3, 0.0, 213.0)
+    assert_scipys_maximum_with_the_ground(
+        ring8,
+        [
+            [
+                -1.648595479577079,
+                -2.471052783239303,
+                8.035778885196585,
+                0.017272503665016398,
+                -0.04446750094133663,
+                -0.04305804861543477,
+            ],
+            [
+                0.4761236353257421,
+                2.9628210111970708,
+                8.401324673166686,
+                -0.0443261636275778,
+                -0.016948319589396833,
+                0.03581816671477876,
+            ],
+        ],
+    )
+    ring12 = heavy_ring(12, 0.15, 0.1, 320.0)
+    assert_scipys_maximum_with_the_ground(
+        ring12,
+        [
+            [
+                -1.9745518402022473,
+                -2.9341548123928365,
+                7.215565530739992,
+                0.0433213361624812,
+                -0.016779612416856306,
+                0.04715311661305674,
+            ],
+            [
+                -2.659950961954367,
+                1.7196126105913263,
+                10.580483057044974,
+                0.004244541072183472,
+                -0.020262051919797432,
+                -0.04996224050999577,
+            ],
+        ],
+    )
+
+
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
     # seeded poses each, most far outside the workspace: every row gets its

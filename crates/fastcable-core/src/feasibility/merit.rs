@@ -83,10 +83,7 @@ const RESTART_BANDS: [f64; 3] = [2.0, 4.0, 8.0];
 /// cables, closer to straight), with each first penalty of
 /// [`RESTART_PENALTIES`] in turn (a heavier one holds the steps nearer the
 /// equilibrium while the margin improves): the first that settles on it
-/// answers. Where a step program of the pose found no taut distribution in
-/// its linearisation (uncertified, see `slack`), the first start only: the
-/// restarts would search at ten times the cost for a distribution that is
-/// rarely there.
+/// answers.
 ///
 /// # Errors
 /// [`crate::CableError::Singular`] for a singular wrench matrix.
@@ -100,7 +97,7 @@ pub(super) fn merit_slp(
     if let Some(margin) = merit_from(model, model, q, data, opts, out, PENALTY)? {
         return Ok(Some(margin));
     }
-    if !model.cables().iter().all(|c| c.tension_max.is_finite()) || data.lp.slack_uncertified {
+    if !model.cables().iter().all(|c| c.tension_max.is_finite()) {
         return Ok(None);
     }
     let bands = RESTART_BANDS.map(|k| model.with_tension_max_scaled(k));
