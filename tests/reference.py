@@ -1021,6 +1021,19 @@ def catenary_ik_pulleys_square(
     }
 
 
+def _clearance(prob: _Catenary, y: Array, z_a: Array, ground: float) -> Array:
+    """Each cable's lowest point above the ground (over the mean chord), for
+    the scaled unknowns ``y``: at arc length ``s* = -V_A / w`` from A where
+    ``V_A < 0``, the elastic catenary's height above A is
+    ``(V_A s + w s^2 / 2) / EA + (sqrt(H^2 + (V_A + w s)^2) - T_A) / w``."""
+    l0, hh, va = prob.split(y)
+    s = np.clip(-va / prob.w, 0.0, l0)
+    dip = (va * s + prob.w * s**2 / 2) / prob.ea + (
+        np.hypot(hh, va + prob.w * s) - np.hypot(hh, va)
+    ) / prob.w
+    return (z_a + dip - ground) / prob.len_scale
+
+
 def catenary_max_margin(
     anchors: ArrayLike,
     attachments: ArrayLike,
@@ -1089,16 +1102,10 @@ def catenary_max_margin(
         raise RuntimeError(f"line max-margin LP: {lp.message}")
     y0 = _line_seed(prob, np.maximum(lp.x[:m], 1e-3 * prob.force_scale), chord)
     n = 3 * m
-    w_v, ea_v = _per_cable(w, m, "w"), _per_cable(ea, m, "ea")
 
     def clearance(z: Array) -> Array:
-        """Each cable's lowest point above the ground, over the mean chord."""
-        l0, hh, va = prob.split(z[:n])
-        s = np.clip(-va / w_v, 0.0, l0)
-        ta = np.hypot(hh, va)
-        dip = (va * s + w_v * s**2 / 2) / ea_v + (np.hypot(hh, va + w_v * s) - ta) / w_v
         assert ground is not None
-        return (z_a + dip - ground) / prob.len_scale
+        return _clearance(prob, z[:n], z_a, ground)
 
     g0 = prob.ineq_all(y0)[0]
     one = np.ones((len(prob.ineq), 1))
@@ -1190,16 +1197,10 @@ def catenary_equilibrium_with_ground(
     z_a = (a_body @ rotation(q_v).T + q_v[:3])[:, 2]
     lo, hi = np.zeros(m), np.full(m, np.inf)
     prob, chord = _catenary_problem(anchors, attachments, q, mass, gravity, ea, w, lo, hi, None)
-    w_v, ea_v = _per_cable(w, m, "w"), _per_cable(ea, m, "ea")
     n = 3 * m
 
     def clearance(y: Array) -> Array:
-        l0, hh, va = prob.split(y)
-        s = np.clip(-va / w_v, 0.0, l0)
-        dip = (va * s + w_v * s**2 / 2) / ea_v + (
-            np.hypot(hh, va + w_v * s) - np.hypot(hh, va)
-        ) / w_v
-        return (z_a + dip - ground) / prob.len_scale
+        return _clearance(prob, y, z_a, ground)
 
     rng = np.random.default_rng(seed)
     for _ in range(starts):

@@ -116,8 +116,9 @@ pub(super) fn catenary_margin_redundant(
     }
 }
 
-/// Whether a direction separates the load at pose `q` from every sum of
-/// the cables' curves from their floors up (see `slack`), the curves taken
+/// Whether the vertical balance certifies that no taut distribution clear
+/// of the ground holds pose `q` (see `slack`'s `Range::Suspended`): the
+/// cables' curves from their floors (the ground's, where higher) up,
 /// through the line model's optimal distribution.
 fn no_taut_anywhere(model: &Manipulator, q: &Pose, data: &mut Data, opts: &KinematicsOptions) -> Result<bool> {
     let super::tension::Start::Floors(floors) = super::tension::start(model, q, data, opts, true)? else {
