@@ -276,6 +276,23 @@ impl CoupledState {
 }
 
 impl Data {
+    /// Each static catenary's next solve starts from its answer in `eval`
+    /// at the unstrained `lengths` (with its gain, or the last one where the
+    /// evaluation took no stiffness), the lengths held.
+    pub(crate) fn keep_warm(&mut self, lengths: &[f64]) {
+        let ev = &self.eval;
+        for (((w, c), g), l) in self.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
+            *w = Some(WarmStart {
+                forces: c.ends,
+                span: g.span,
+                height: g.height,
+                gain: c.gain,
+                length: *l,
+                length_rate: Vector2::zeros(),
+            });
+        }
+    }
+
     /// Fresh scratch state for `model`.
     #[must_use]
     pub fn new(model: &Manipulator) -> Self {

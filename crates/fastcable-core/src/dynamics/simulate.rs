@@ -38,7 +38,7 @@ use super::arrow::{Arrow, Factor};
 use super::lumped::{Linearised, Lumped};
 use super::{inertia_of, lumped_start, ModeModel};
 use crate::catenary::end_tensions;
-use crate::data::{Data, WarmStart};
+use crate::data::Data;
 use crate::equilibrium::{evaluate_at, forces_at, validate_lengths, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
@@ -519,7 +519,7 @@ impl Simulation {
                 );
                 self.data.warm = warm;
                 evaluated?;
-                self.keep_warm(lengths);
+                self.data.keep_warm(lengths);
                 Ok(())
             }
             Body::QuasiStatic { .. } => self
@@ -824,7 +824,7 @@ impl Simulation {
                 self.data.warm = warm;
                 evaluated?;
                 if *kind == CableModel::Catenary {
-                    self.keep_warm(lengths);
+                    self.data.keep_warm(lengths);
                 }
                 let ev = &self.data.eval;
                 let k_euler = -wrench_jacobian(ev);
@@ -862,23 +862,6 @@ impl Simulation {
             r[3 + k] += gyro_m[k] - wrench[3 + k];
         }
         Ok(())
-    }
-
-    /// Each static catenary's next solve starts from its answer in
-    /// `self.data.eval`, as the tracker's do (with its gain, or the last
-    /// one where the evaluation took no stiffness).
-    fn keep_warm(&mut self, lengths: &[f64]) {
-        let ev = &self.data.eval;
-        for (((w, c), g), l) in self.data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
-            *w = Some(WarmStart {
-                forces: c.ends,
-                span: g.span,
-                height: g.height,
-                gain: c.gain,
-                length: *l,
-                length_rate: nalgebra::Vector2::zeros(),
-            });
-        }
     }
 
     fn end_only(&self) -> bool {

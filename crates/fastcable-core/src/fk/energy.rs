@@ -5,7 +5,7 @@
 
 use nalgebra::Vector6;
 
-use crate::data::{Data, WarmStart};
+use crate::data::Data;
 use crate::equilibrium::{evaluate_at, wrench_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
@@ -87,17 +87,8 @@ pub(crate) fn newton(
             break merit.sqrt() <= opts.wrench_tolerance;
         };
         std::mem::swap(&mut data.eval, &mut data.trial);
+        data.keep_warm(lengths);
         let ev = &data.eval;
-        for (((w, c), g), l) in data.warm.iter_mut().zip(&ev.cables).zip(&ev.geometry).zip(lengths) {
-            *w = Some(WarmStart {
-                forces: c.ends,
-                span: g.span,
-                height: g.height,
-                gain: c.gain,
-                length: *l,
-                length_rate: nalgebra::Vector2::zeros(),
-            });
-        }
         let step = (alpha * dq).amax();
         // Converged: a Newton step this short where the residual is solved,
         // or a full one (quadratic convergence leaves the pose far within
