@@ -811,6 +811,59 @@ def test_margins_no_certificate_refuses_start_again_in_wider_bands() -> None:
     )
 
 
+def test_margins_start_again_inside_the_pieces_the_certificate_left_open() -> None:
+    # Poses of benches/answer_sweep.py's seed 0 where no method's starts
+    # found a distribution and the vertical balance's branch and bound
+    # could not separate one piece of the cables' curves from the load:
+    # the penalty SLP from that piece's middle finds SciPy's maximum (they
+    # were answered -inf).
+    assert_scipys_maximum_with_the_ground(
+        heavy_ring(8, 0.3, 0.0, 213.0),
+        [
+            [
+                -1.5482744282227443,
+                2.5982230948945872,
+                9.729687432847696,
+                -0.04467740134090904,
+                -0.0032217795495313867,
+                0.009091227366090061,
+            ],
+            [
+                -2.6142631913433205,
+                -1.834225789952261,
+                8.544392623007777,
+                -0.005627435698459429,
+                -0.0330059111178424,
+                0.019215247783536324,
+            ],
+            [
+                -1.7097518052959406,
+                2.8472454488583616,
+                6.34009161762631,
+                -0.02112531275689891,
+                0.002842566550490165,
+                0.020880699252186913,
+            ],
+            [
+                2.703239912475319,
+                0.5362227628360676,
+                10.42741747942841,
+                -0.0407386755954419,
+                0.03879867045382562,
+                -0.010143004975346592,
+            ],
+            [
+                -1.3462549749021115,
+                2.767473172094456,
+                8.13789792336585,
+                -0.02918020250681366,
+                -0.019707138409529534,
+                -0.016279143210223168,
+            ],
+        ],
+    )
+
+
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
     # seeded poses each, most far outside the workspace: every row gets its

@@ -87,6 +87,11 @@ pub(crate) struct LpData {
     /// Whether a step program of this pose found no taut distribution in
     /// its linearisation that no separating direction certified.
     pub(crate) slack_uncertified: bool,
+    /// The pieces of the cables' curves that the last
+    /// [`crate::feasibility`] vertical-balance certificate could neither
+    /// separate from the load nor split further: each cable's lowest
+    /// tension (N) at its piece's middle, where an equilibrium may lie.
+    pub(crate) open: Vec<Vec<f64>>,
 }
 
 impl LpData {
@@ -121,6 +126,7 @@ impl LpData {
             rise: Vec::with_capacity(m),
             high_bound: Vec::with_capacity(m),
             slack_uncertified: false,
+            open: Vec::new(),
         }
     }
 }

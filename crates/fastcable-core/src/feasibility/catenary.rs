@@ -73,11 +73,13 @@ pub(super) fn catenary_margin_redundant(
     out: &mut IkSolution,
 ) -> Result<f64> {
     data.lp.slack_uncertified = false;
-    // Where a step program first finds no taut step, whether the vertical
-    // balance certifies that none exists (then no other method need look).
+    // Where a step program first finds no taut step (or, `anyway`, where
+    // no method found a distribution), whether the vertical balance
+    // certifies that none exists (then no other method need look). Tried
+    // once a pose.
     let mut balance_tried = false;
-    let mut by_balance = |data: &mut Data| -> Result<bool> {
-        if !data.lp.slack_uncertified || balance_tried {
+    let mut by_balance = |data: &mut Data, anyway: bool| -> Result<bool> {
+        if !(anyway || data.lp.slack_uncertified) || balance_tried {
             return Ok(false);
         }
         balance_tried = true;
@@ -86,30 +88,44 @@ pub(super) fn catenary_margin_redundant(
     if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
         return Ok(margin);
     }
-    if by_balance(data)? {
+    if by_balance(data, false)? {
         return Ok(f64::NEG_INFINITY);
     }
     let not_converged = match slp(model, q, data, opts, false, out) {
-        Err(CableError::NotConverged { .. }) if by_balance(data)? => return Ok(f64::NEG_INFINITY),
+        Err(CableError::NotConverged { .. }) if by_balance(data, false)? => return Ok(f64::NEG_INFINITY),
         Err(CableError::NotConverged { .. }) => slp(model, q, data, opts, true, out),
         other => other,
     };
     match not_converged {
-        Err(CableError::NotConverged { .. }) if by_balance(data)? => Ok(f64::NEG_INFINITY),
+        Err(CableError::NotConverged { .. }) if by_balance(data, false)? => Ok(f64::NEG_INFINITY),
         Err(e @ CableError::NotConverged { .. }) => match super::tension::tension_slp_boxed(model, q, data, opts, out)?
         {
             Some(margin) => Ok(margin),
             None => match super::merit::merit_slp(model, q, data, opts, out)? {
                 Some(margin) => Ok(margin),
-                // No method found a taut distribution, and a step program
-                // found none in its linearisation, which no certificate
-                // confirmed: -inf (the bounded curves' sum can wrap around
-                // the load, and then no direction separates them).
-                None if data.lp.slack_uncertified => Ok(f64::NEG_INFINITY),
-                // Every method took steps and none settled: -inf where the
-                // vertical balance certifies it.
-                None if no_taut_anywhere(model, q, data, opts)? => Ok(f64::NEG_INFINITY),
-                None => Err(e),
+                None => {
+                    // No method found a taut distribution: -inf where the
+                    // vertical balance certifies it (tried here if not yet).
+                    if by_balance(data, true)? {
+                        return Ok(f64::NEG_INFINITY);
+                    }
+                    // Else the penalty SLP again from the pieces of the
+                    // curves it left open, where an equilibrium may lie.
+                    for seed in std::mem::take(&mut data.lp.open) {
+                        if let Some(margin) = super::merit::merit_slp_from(model, q, data, opts, out, &seed)? {
+                            return Ok(margin);
+                        }
+                    }
+                    // A step program found no distribution in its
+                    // linearisation, which no certificate confirmed: -inf
+                    // (the bounded curves' sum can wrap around the load,
+                    // and then no direction separates them).
+                    if data.lp.slack_uncertified {
+                        Ok(f64::NEG_INFINITY)
+                    } else {
+                        Err(e)
+                    }
+                }
             },
         },
         other => other,
@@ -121,7 +137,7 @@ pub(super) fn catenary_margin_redundant(
 /// cables' curves from their floors (the ground's, where higher) up,
 /// through the line model's optimal distribution.
 fn no_taut_anywhere(model: &Manipulator, q: &Pose, data: &mut Data, opts: &KinematicsOptions) -> Result<bool> {
-    let super::tension::Start::Floors(floors) = super::tension::start(model, q, data, opts, true)? else {
+    let super::tension::Start::Floors(floors) = super::tension::start(model, q, data, opts, true, None)? else {
         return Ok(false);
     };
     let wrench = required_wrench(model);

@@ -94,7 +94,7 @@ pub(super) fn merit_slp(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
 ) -> Result<Option<f64>> {
-    if let Some(margin) = merit_from(model, model, q, data, opts, out, PENALTY)? {
+    if let Some(margin) = merit_from(model, model, q, data, opts, out, PENALTY, None)? {
         return Ok(Some(margin));
     }
     if !model.cables().iter().all(|c| c.tension_max.is_finite()) {
@@ -103,7 +103,7 @@ pub(super) fn merit_slp(
     let bands = RESTART_BANDS.map(|k| model.with_tension_max_scaled(k));
     for penalty in RESTART_PENALTIES {
         for band in &bands {
-            if let Some(margin) = merit_from(model, band, q, data, opts, out, penalty)? {
+            if let Some(margin) = merit_from(model, band, q, data, opts, out, penalty, None)? {
                 return Ok(Some(margin));
             }
         }
@@ -111,8 +111,33 @@ pub(super) fn merit_slp(
     Ok(None)
 }
 
+/// [`merit_slp`]'s steps from each cable's lowest tension in `seed` (N):
+/// a distribution where an equilibrium may lie nearby, such as a piece of
+/// the curves that the vertical balance's certificate left open. Each of
+/// [`RESTART_PENALTIES`] first, in turn.
+///
+/// # Errors
+/// As [`merit_slp`].
+pub(super) fn merit_slp_from(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    out: &mut IkSolution,
+    seed: &[f64],
+) -> Result<Option<f64>> {
+    for penalty in RESTART_PENALTIES {
+        if let Some(margin) = merit_from(model, model, q, data, opts, out, penalty, Some(seed))? {
+            return Ok(Some(margin));
+        }
+    }
+    Ok(None)
+}
+
 /// [`merit_slp`]'s steps from the line model's optimum of `starting` (the
-/// model itself, or it in a wider band), the penalty first at `penalty`.
+/// model itself, or it in a wider band), or from `seed`, the penalty first
+/// at `penalty`.
+#[allow(clippy::too_many_arguments)]
 fn merit_from(
     model: &Manipulator,
     starting: &Manipulator,
@@ -121,10 +146,11 @@ fn merit_from(
     opts: &KinematicsOptions,
     out: &mut IkSolution,
     penalty: f64,
+    seed: Option<&[f64]>,
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
-    let floors = match start(starting, q, data, opts, true)? {
+    let floors = match start(starting, q, data, opts, true, seed)? {
         Start::Floors(floors) => floors,
         Start::Margin(margin) => return Ok(margin),
     };

@@ -75,6 +75,7 @@ pub(crate) fn no_taut_equilibrium(
     opts: &KinematicsOptions,
     range: Range,
 ) -> bool {
+    lp.open.clear();
     let cables = model.cables();
     let m = cables.len();
     let largest = cables
@@ -214,11 +215,17 @@ fn branch_and_bound(
     {
         return false;
     }
+    // A piece's middle: each cable's lowest tension halfway (in its
+    // logarithm) along its piece.
+    let middle_of = |piece: &[Vec<(f64, Vector6<f64>)>]| -> Vec<f64> {
+        piece.iter().map(|c| (c[0].0 * c[c.len() - 1].0).sqrt()).collect()
+    };
     let mut pieces = vec![samples];
     let mut tried = 0;
     while let Some(mut piece) = pieces.pop() {
         tried += 1;
         if tried > NODES {
+            lp.open.push(middle_of(&piece));
             return false;
         }
         match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], SEPARATION * load, opts) {
@@ -233,6 +240,7 @@ fn branch_and_bound(
         }
         let i = (0..piece.len()).fold(0, |b, i| if piece[i].len() > piece[b].len() { i } else { b });
         if piece[i].len() < 3 {
+            lp.open.push(middle_of(&piece));
             return false;
         }
         let middle = piece[i].len() / 2;
@@ -499,13 +507,19 @@ mod tests {
     /// Whether `range` certifies pose `q`, from the floors that clear the
     /// ground where `ground`.
     fn certified_over(model: &Manipulator, q: &Pose, ground: bool, range: Range) -> bool {
+        certificate(model, q, ground, range).0
+    }
+
+    /// [`certified_over`], with the pieces left open and the floors.
+    fn certificate(model: &Manipulator, q: &Pose, ground: bool, range: Range) -> (bool, Vec<Vec<f64>>, Vec<f64>) {
         let mut data = Data::new(model);
         let opts = KinematicsOptions::default();
-        let Start::Floors(floors) = start(model, q, &mut data, &opts, ground).unwrap() else {
+        let Start::Floors(floors) = start(model, q, &mut data, &opts, ground, None).unwrap() else {
             panic!("no start")
         };
         let wrench = required_wrench(model);
-        no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, range)
+        let holds = no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, range);
+        (holds, data.lp.open, floors)
     }
 
     fn certified(model: &Manipulator, q: &Pose) -> bool {
@@ -532,6 +546,44 @@ mod tests {
         let robot = ring12();
         assert!(!certified_over(&robot, &q, true, Range::Taut));
         assert!(certified_over(&robot, &q, true, Range::Suspended));
+    }
+
+    /// Low at the edge of `ring-8`, where the line model holds the pose
+    /// with a cable at 46 N, the vertical balance certifies that no
+    /// distribution clears the ground (the same robot without its ground
+    /// has one, of margin -273 N).
+    #[test]
+    fn a_low_corner_of_ring_8_has_no_equilibrium_clear_of_the_ground() {
+        let q = [
+            2.427_118_18,
+            1.766_910_02,
+            6.469_674_63,
+            -0.007_686_11,
+            0.041_093_60,
+            0.028_815_72,
+        ];
+        assert!(certified_over(&ring8(), &q, true, Range::Suspended));
+        assert!(!certified_over(&ring8(), &q, false, Range::Suspended));
+    }
+
+    /// Where an equilibrium clear of the ground exists (SciPy's,
+    /// `tests/test_feasibility.py`), the branch and bound leaves the piece
+    /// it could neither separate nor split open: each cable's tension at
+    /// its middle, on or above its floor.
+    #[test]
+    fn the_piece_no_direction_separates_is_left_open() {
+        let q = [
+            -1.548_274_43,
+            2.598_223_09,
+            9.729_687_43,
+            -0.044_677_40,
+            -0.003_221_78,
+            0.009_091_23,
+        ];
+        let (holds, open, floors) = certificate(&ring8(), &q, true, Range::Suspended);
+        assert!(!holds);
+        assert_eq!(open.len(), 1);
+        assert!(open[0].iter().zip(&floors).all(|(t, f)| t.is_finite() && t >= f));
     }
 
     /// Where a taut distribution clear of the ground exists (SciPy's,

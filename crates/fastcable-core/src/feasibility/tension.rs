@@ -144,7 +144,7 @@ fn slp(
 ) -> Result<Option<f64>> {
     let cables = model.cables();
     let m = cables.len();
-    let floors = match start(model, q, data, opts, ground)? {
+    let floors = match start(model, q, data, opts, ground, None)? {
         Start::Floors(floors) => floors,
         Start::Margin(margin) => return Ok(margin),
     };
@@ -350,8 +350,9 @@ pub(super) enum Start {
 }
 
 /// The start of an SLP in the lowest tensions at pose `q`: the line
-/// model's optimum (see [`line_margin`]) and every cable onto its curve
-/// there (see [`onto_curves`]).
+/// model's optimum (see [`line_margin`]), or each cable's lowest tension
+/// in `seed` (N), and every cable onto its curve there (see
+/// [`onto_curves`]).
 ///
 /// # Errors
 /// [`CableError::Singular`] for a singular wrench matrix.
@@ -361,12 +362,16 @@ pub(super) fn start(
     data: &mut Data,
     opts: &KinematicsOptions,
     ground: bool,
+    seed: Option<&[f64]>,
 ) -> Result<Start> {
     if model.cables().iter().any(|c| !c.tension_max.is_finite()) {
         return Ok(Start::Margin(None));
     }
     if line_margin(model, q, data)?.is_none() {
         return Ok(Start::Margin(Some(f64::INFINITY)));
+    }
+    if let Some(seed) = seed {
+        data.ik.signed[..seed.len()].copy_from_slice(seed);
     }
     Ok(match onto_curves(model, q, data, opts, ground)? {
         Some(floors) => Start::Floors(floors),
