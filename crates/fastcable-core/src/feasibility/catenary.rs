@@ -48,7 +48,7 @@ use crate::pose::Pose;
 use crate::statics::{required_wrench, wrench_ok};
 use crate::taut::{compliance_inverse, end_tension_rates, map_residual, straight_start, tension_rates};
 
-use super::slack::{no_taut_equilibrium, Range};
+use super::slack::{no_taut_equilibrium, Depth, Range};
 use super::{affine_unknowns, distance, line_margin};
 
 /// The trust region's caps: a step may change a cable's lowest tension by
@@ -83,7 +83,7 @@ pub(super) fn catenary_margin_redundant(
             return Ok(false);
         }
         balance_tried = true;
-        no_taut_anywhere(model, q, data, opts)
+        no_taut_anywhere(model, q, data, opts, Depth::First)
     };
     if let Some(margin) = super::tension::tension_slp(model, q, data, opts, out)? {
         return Ok(margin);
@@ -105,15 +105,22 @@ pub(super) fn catenary_margin_redundant(
                 Some(margin) => Ok(margin),
                 None => {
                     // No method found a taut distribution: -inf where the
-                    // vertical balance certifies it (tried here if not yet).
-                    if by_balance(data, true)? {
-                        return Ok(f64::NEG_INFINITY);
-                    }
-                    // Else the penalty SLP again from the pieces of the
-                    // curves it left open, where an equilibrium may lie.
-                    for seed in std::mem::take(&mut data.lp.open) {
-                        if let Some(margin) = super::merit::merit_slp_from(model, q, data, opts, out, &seed)? {
-                            return Ok(margin);
+                    // vertical balance certifies it (tried here if not
+                    // yet), else the penalty SLP again from the pieces of
+                    // the curves it left open, where an equilibrium may
+                    // lie; then both again, deeper.
+                    for depth in [Depth::First, Depth::Last] {
+                        let certified = match depth {
+                            Depth::First => by_balance(data, true)?,
+                            Depth::Last => no_taut_anywhere(model, q, data, opts, Depth::Last)?,
+                        };
+                        if certified {
+                            return Ok(f64::NEG_INFINITY);
+                        }
+                        for seed in std::mem::take(&mut data.lp.open) {
+                            if let Some(margin) = super::merit::merit_slp_from(model, q, data, opts, out, &seed)? {
+                                return Ok(margin);
+                            }
                         }
                     }
                     // A step program found no distribution in its
@@ -135,8 +142,15 @@ pub(super) fn catenary_margin_redundant(
 /// Whether the vertical balance certifies that no taut distribution clear
 /// of the ground holds pose `q` (see `slack`'s `Range::Suspended`): the
 /// cables' curves from their floors (the ground's, where higher) up,
-/// through the line model's optimal distribution.
-fn no_taut_anywhere(model: &Manipulator, q: &Pose, data: &mut Data, opts: &KinematicsOptions) -> Result<bool> {
+/// through the line model's optimal distribution, as far as `depth` goes
+/// (the pieces it leaves open in `data.lp.open`).
+fn no_taut_anywhere(
+    model: &Manipulator,
+    q: &Pose,
+    data: &mut Data,
+    opts: &KinematicsOptions,
+    depth: Depth,
+) -> Result<bool> {
     let super::tension::Start::Floors(floors) = super::tension::start(model, q, data, opts, true, None)? else {
         return Ok(false);
     };
@@ -148,7 +162,7 @@ fn no_taut_anywhere(model: &Manipulator, q: &Pose, data: &mut Data, opts: &Kinem
         &floors,
         &wrench,
         opts,
-        Range::Suspended,
+        Range::Suspended(depth),
     ))
 }
 

@@ -19,7 +19,8 @@
 //! |y_j| <= 1` with u_i each curve's direction at its top sample (no
 //! sup at infinity); each cable's sup is then refined between the samples
 //! about its largest (golden-section search in log theta), and the
-//! separation must hold by [`SEPARATION`] of the load.
+//! separation must hold by [`SEPARATION`] of the load (the deepest branch
+//! and bound's by [`SEPARATION_LAST`]).
 
 use nalgebra::{Vector2, Vector6};
 
@@ -41,11 +42,41 @@ const REACH: f64 = 100.0;
 /// The share of the load (times |y|) by which the separation must hold.
 const SEPARATION: f64 = 1e-6;
 
+/// The same for [`Depth::Last`], whose pieces shrink until the sum of
+/// their curves is all but a point. On the heavy rings' eight cables of
+/// FAST's rope (EA 8 MN), the length tolerance of 1e-12 lets the summed
+/// forces err by at most 6e-5 N: this is 3.5e-4 N, six times that.
+const SEPARATION_LAST: f64 = 1e-7;
+
 /// Golden-section steps between a curve's samples.
 const REFINE: usize = 40;
 
-/// The most pieces [`Range::Suspended`]'s branch and bound tries.
+/// The most pieces [`Depth::First`]'s branch and bound tries (most poses
+/// it certifies need fewer than 30).
 const NODES: usize = 64;
+
+/// The most pieces [`Depth::Last`]'s tries: a few rows in 10^4 of wide
+/// sweeps, close to the boundary of the poses that can be held, need
+/// hundreds.
+const NODES_LAST: usize = 4096;
+
+/// The most open pieces [`Depth::Last`] keeps, for the restarts.
+const OPEN_LAST: usize = 4;
+
+/// How far [`Range::Suspended`]'s branch and bound goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Depth {
+    /// At most [`NODES`] pieces, split at their samples; it stops at the
+    /// first piece it can neither separate nor split.
+    First,
+    /// At most [`NODES_LAST`] pieces; a piece of single intervals gains the
+    /// middle state of its widest, so it splits on to 10^-9 of a tension.
+    Last,
+}
+
+/// A cable's sampled curve: its lowest tensions (N) and the wrenches (N,
+/// N m) it exerts on the platform there, lowest first.
+type Curve = Vec<(f64, Vector6<f64>)>;
 
 /// Which part of each cable's curve [`no_taut_equilibrium`] covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,7 +89,7 @@ pub(crate) enum Range {
     /// From the cable's floor to where its vertical pull alone would carry
     /// more than the load leaves it: a taut distribution of a robot whose
     /// every cable rises to its anchor (see [`cap_by_vertical_balance`]).
-    Suspended,
+    Suspended(Depth),
 }
 
 /// Whether a direction separates `wrench` (the required wrench, N and N m)
@@ -98,8 +129,8 @@ pub(crate) fn no_taut_equilibrium(
         }
         samples.push(curve);
     }
-    if range == Range::Suspended {
-        return branch_and_bound(cables, s, lp, samples, wrench, load, opts);
+    if let Range::Suspended(depth) = range {
+        return branch_and_bound(cables, s, lp, samples, wrench, load, opts, depth);
     }
     separates(cables, s, lp, &samples, floors, wrench, load, opts, range)
 }
@@ -189,14 +220,21 @@ fn separates(
         };
         reach += sup.max(values[k]);
     }
-    y.dot(wrench) - reach > SEPARATION * load * y.norm()
+    let separation = if range == Range::Suspended(Depth::Last) {
+        SEPARATION_LAST
+    } else {
+        SEPARATION
+    };
+    y.dot(wrench) - reach > separation * load * y.norm()
 }
 
 /// [`Range::Suspended`]: the curves cut by the vertical balance, and where
 /// no direction separates the load from their sums, split in two at the
 /// middle sample of the longest (the upper half raises that cable's floor,
-/// and with it cuts the others further), to at most [`NODES`] pieces. True
-/// where every piece is certified.
+/// and with it cuts the others further), as far as `depth` goes. True where
+/// every piece is certified; else the pieces left open are in `lp.open`
+/// (where it stopped, and with [`Depth::Last`] the last few still to try).
+#[allow(clippy::too_many_arguments)]
 fn branch_and_bound(
     cables: &[CableSpec],
     s: &IkScratch,
@@ -205,6 +243,7 @@ fn branch_and_bound(
     wrench: &Vector6<f64>,
     load: f64,
     opts: &KinematicsOptions,
+    depth: Depth,
 ) -> bool {
     // The samples end at REACH times the load: each must pass its cap there,
     // or its curve is not bounded by the balance.
@@ -217,31 +256,75 @@ fn branch_and_bound(
     }
     // A piece's middle: each cable's lowest tension halfway (in its
     // logarithm) along its piece.
-    let middle_of = |piece: &[Vec<(f64, Vector6<f64>)>]| -> Vec<f64> {
-        piece.iter().map(|c| (c[0].0 * c[c.len() - 1].0).sqrt()).collect()
+    let middle_of =
+        |piece: &[Curve]| -> Vec<f64> { piece.iter().map(|c| (c[0].0 * c[c.len() - 1].0).sqrt()).collect() };
+    let (nodes, separation) = match depth {
+        Depth::First => (NODES, SEPARATION),
+        Depth::Last => (NODES_LAST, SEPARATION_LAST),
     };
     let mut pieces = vec![samples];
     let mut tried = 0;
+    let open = |lp: &mut LpData, piece: &[Curve], rest: &[Vec<Curve>]| {
+        lp.open.push(middle_of(piece));
+        if depth == Depth::Last {
+            lp.open
+                .extend(rest.iter().rev().take(OPEN_LAST - 1).map(|p| middle_of(p)));
+        }
+    };
     while let Some(mut piece) = pieces.pop() {
         tried += 1;
-        if tried > NODES {
-            lp.open.push(middle_of(&piece));
+        if tried > nodes {
+            open(lp, &piece, &pieces);
             return false;
         }
-        match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], SEPARATION * load, opts) {
+        match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], separation * load, opts) {
             Some(true) => {}
             // No equilibrium in this piece at all.
             Some(false) => continue,
             None => return false,
         }
         let floors: Vec<f64> = piece.iter().map(|c| c[0].0).collect();
-        if separates(cables, s, lp, &piece, &floors, wrench, load, opts, Range::Suspended) {
+        if separates(
+            cables,
+            s,
+            lp,
+            &piece,
+            &floors,
+            wrench,
+            load,
+            opts,
+            Range::Suspended(depth),
+        ) {
             continue;
         }
         let i = (0..piece.len()).fold(0, |b, i| if piece[i].len() > piece[b].len() { i } else { b });
         if piece[i].len() < 3 {
-            lp.open.push(middle_of(&piece));
-            return false;
+            if depth == Depth::First {
+                open(lp, &piece, &pieces);
+                return false;
+            }
+            // Every curve down to one interval: the widest (in its
+            // tension's ratio) gains its middle state.
+            let i = (0..piece.len()).fold(0, |b, i| {
+                let ratio = |c: &Curve| c[c.len() - 1].0 / c[0].0;
+                if ratio(&piece[i]) > ratio(&piece[b]) {
+                    i
+                } else {
+                    b
+                }
+            });
+            let (low, high) = (piece[i][0], piece[i][piece[i].len() - 1]);
+            let mid = (low.0 * high.0).sqrt();
+            let on = if high.0 > (1.0 + 1e-9) * low.0 {
+                point(&cables[i], s, i, (s.state.forces[i], s.state.lengths[i]), mid, opts)
+            } else {
+                None
+            };
+            let Some(on) = on else {
+                open(lp, &piece, &pieces);
+                return false;
+            };
+            piece[i] = vec![low, (mid, wrench_of(s, i, &on)), high];
         }
         let middle = piece[i].len() / 2;
         let mut lower = piece.clone();
@@ -545,7 +628,7 @@ mod tests {
         ];
         let robot = ring12();
         assert!(!certified_over(&robot, &q, true, Range::Taut));
-        assert!(certified_over(&robot, &q, true, Range::Suspended));
+        assert!(certified_over(&robot, &q, true, Range::Suspended(Depth::First)));
     }
 
     /// Low at the edge of `ring-8`, where the line model holds the pose
@@ -562,14 +645,44 @@ mod tests {
             0.041_093_60,
             0.028_815_72,
         ];
-        assert!(certified_over(&ring8(), &q, true, Range::Suspended));
-        assert!(!certified_over(&ring8(), &q, false, Range::Suspended));
+        assert!(certified_over(&ring8(), &q, true, Range::Suspended(Depth::First)));
+        assert!(!certified_over(&ring8(), &q, false, Range::Suspended(Depth::First)));
+    }
+
+    /// Close to the edge of `ring-8`, where the best distribution clear of
+    /// the ground misses the platform's balance by 5.7e-4 and 1.2e-3 N m
+    /// (the penalty SLP's stationary point from every start; SciPy finds
+    /// none from 40): the first branch and bound cannot resolve a gap that
+    /// small, the deepest one certifies it.
+    #[test]
+    fn the_deepest_branch_and_bound_resolves_a_gap_of_a_millinewton_metre() {
+        for q in [
+            [
+                -2.577_216_90,
+                -2.718_671_54,
+                7.341_054_50,
+                0.046_855_55,
+                -0.010_192_44,
+                0.049_488_05,
+            ],
+            [
+                2.500_222_99,
+                2.004_837_35,
+                7.446_463_75,
+                0.021_231_10,
+                0.024_264_04,
+                -0.048_104_08,
+            ],
+        ] {
+            assert!(!certified_over(&ring8(), &q, true, Range::Suspended(Depth::First)));
+            assert!(certified_over(&ring8(), &q, true, Range::Suspended(Depth::Last)));
+        }
     }
 
     /// Where an equilibrium clear of the ground exists (SciPy's,
-    /// `tests/test_feasibility.py`), the branch and bound leaves the piece
-    /// it could neither separate nor split open: each cable's tension at
-    /// its middle, on or above its floor.
+    /// `tests/test_feasibility.py`), no piece holding it is separated: the
+    /// branch and bound leaves the one it stopped at open, each cable's
+    /// tension at its middle, on or above its floor.
     #[test]
     fn the_piece_no_direction_separates_is_left_open() {
         let q = [
@@ -580,7 +693,7 @@ mod tests {
             -0.003_221_78,
             0.009_091_23,
         ];
-        let (holds, open, floors) = certificate(&ring8(), &q, true, Range::Suspended);
+        let (holds, open, floors) = certificate(&ring8(), &q, true, Range::Suspended(Depth::First));
         assert!(!holds);
         assert_eq!(open.len(), 1);
         assert!(open[0].iter().zip(&floors).all(|(t, f)| t.is_finite() && t >= f));
@@ -599,7 +712,7 @@ mod tests {
             -0.043_855_04,
             -0.033_465_12,
         ];
-        assert!(!certified_over(&ring12(), &q, true, Range::Suspended));
+        assert!(!certified_over(&ring12(), &q, true, Range::Suspended(Depth::First)));
     }
 
     /// Above its anchors every cable pulls the platform down: the upward
