@@ -864,6 +864,26 @@ def test_margins_start_again_inside_the_pieces_the_certificate_left_open() -> No
     )
 
 
+def test_margins_start_again_from_the_deepest_branch_and_bound() -> None:
+    # A pose of benches/answer_sweep.py's seed 5 where neither the first
+    # branch and bound's open piece nor any other start found a
+    # distribution: the deeper branch and bound leaves open the pieces
+    # from which the penalty SLP finds SciPy's maximum (it was -inf).
+    assert_scipys_maximum_with_the_ground(
+        heavy_ring(8, 0.3, 0.0, 213.0),
+        [
+            [
+                -2.3984733012760096,
+                -2.5797389362972427,
+                6.36750096236757,
+                0.0048978702948784675,
+                -0.02610101729757083,
+                0.026367827713962844,
+            ]
+        ],
+    )
+
+
 def test_wide_margin_sweeps_of_heavy_rings_answer_every_row() -> None:
     # benches/answer_sweep.py's margin sweeps of the two heavy rings, 2000
     # seeded poses each, most far outside the workspace: every row gets its
