@@ -815,8 +815,7 @@ def test_margins_start_again_inside_the_pieces_the_certificate_left_open() -> No
     # Poses of benches/answer_sweep.py's seed 0 where no method's starts
     # found a distribution and the vertical balance's branch and bound
     # could not separate one piece of the cables' curves from the load:
-    # the penalty SLP from that piece's middle finds SciPy's maximum (they
-    # were answered -inf).
+    # the penalty SLP from that piece's middle finds SciPy's maximum.
     assert_scipys_maximum_with_the_ground(
         heavy_ring(8, 0.3, 0.0, 213.0),
         [
@@ -868,7 +867,7 @@ def test_margins_start_again_from_the_deepest_branch_and_bound() -> None:
     # A pose of benches/answer_sweep.py's seed 5 where neither the first
     # branch and bound's open piece nor any other start found a
     # distribution: the deeper branch and bound leaves open the pieces
-    # from which the penalty SLP finds SciPy's maximum (it was -inf).
+    # from which the penalty SLP finds SciPy's maximum.
     assert_scipys_maximum_with_the_ground(
         heavy_ring(8, 0.3, 0.0, 213.0),
         [

@@ -87,9 +87,9 @@ pub(crate) struct LpData {
     /// Whether a step program of this pose found no taut distribution in
     /// its linearisation that no separating direction certified.
     pub(crate) slack_uncertified: bool,
-    /// The pieces of the cables' curves that the last
-    /// [`crate::feasibility`] vertical-balance certificate could neither
-    /// separate from the load nor split further: each cable's lowest
+    /// The pieces of the cables' curves that the last vertical-balance
+    /// certificate left open (the one it stopped at, and with its deepest
+    /// search the next few it had still to try): each cable's lowest
     /// tension (N) at its piece's middle, where an equilibrium may lie.
     pub(crate) open: Vec<Vec<f64>>,
 }

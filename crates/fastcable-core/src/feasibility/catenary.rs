@@ -73,6 +73,7 @@ pub(super) fn catenary_margin_redundant(
     out: &mut IkSolution,
 ) -> Result<f64> {
     data.lp.slack_uncertified = false;
+    data.lp.open.clear();
     // Where a step program first finds no taut step (or, `anyway`, where
     // no method found a distribution), whether the vertical balance
     // certifies that none exists (then no other method need look). Tried

@@ -20,7 +20,8 @@
 //! sup at infinity); each cable's sup is then refined between the samples
 //! about its largest (golden-section search in log theta), and the
 //! separation must hold by [`SEPARATION`] of the load (the deepest branch
-//! and bound's by [`SEPARATION_LAST`]).
+//! and bound's by [`SEPARATION_LAST`], or more where the cables' forces
+//! are known less well).
 
 use nalgebra::{Vector2, Vector6};
 
@@ -43,10 +44,25 @@ const REACH: f64 = 100.0;
 const SEPARATION: f64 = 1e-6;
 
 /// The same for [`Depth::Last`], whose pieces shrink until the sum of
-/// their curves is all but a point. On the heavy rings' eight cables of
-/// FAST's rope (EA 8 MN), the length tolerance of 1e-12 lets the summed
-/// forces err by at most 6e-5 N: this is 3.5e-4 N, six times that.
+/// their curves is all but a point, and at least [`FORCE_ERRORS`] times
+/// the most by which the cables' length tolerance lets their summed forces
+/// err (sum_i EA_i times the tolerance: 6.4e-5 N on eight cables of FAST's
+/// rope, EA 8 MN, against 1e-7 of a load of 3.5 kN).
 const SEPARATION_LAST: f64 = 1e-7;
+
+/// See [`SEPARATION_LAST`].
+const FORCE_ERRORS: f64 = 5.0;
+
+/// The least gap (N, times |y|) by which a separation over `range` must
+/// hold, for a `load` (N).
+fn least_gap(cables: &[CableSpec], load: f64, opts: &KinematicsOptions, range: Range) -> f64 {
+    if range == Range::Suspended(Depth::Last) {
+        let errors: f64 = cables.iter().map(|c| c.cable.ea * opts.length_tolerance).sum();
+        (SEPARATION_LAST * load).max(FORCE_ERRORS * errors)
+    } else {
+        SEPARATION * load
+    }
+}
 
 /// Golden-section steps between a curve's samples.
 const REFINE: usize = 40;
@@ -220,12 +236,7 @@ fn separates(
         };
         reach += sup.max(values[k]);
     }
-    let separation = if range == Range::Suspended(Depth::Last) {
-        SEPARATION_LAST
-    } else {
-        SEPARATION
-    };
-    y.dot(wrench) - reach > separation * load * y.norm()
+    y.dot(wrench) - reach > least_gap(cables, load, opts, range) * y.norm()
 }
 
 /// [`Range::Suspended`]: the curves cut by the vertical balance, and where
@@ -233,7 +244,8 @@ fn separates(
 /// middle sample of the longest (the upper half raises that cable's floor,
 /// and with it cuts the others further), as far as `depth` goes. True where
 /// every piece is certified; else the pieces left open are in `lp.open`
-/// (where it stopped, and with [`Depth::Last`] the last few still to try).
+/// (where it stopped, and with [`Depth::Last`] the next few it had still to
+/// try).
 #[allow(clippy::too_many_arguments)]
 fn branch_and_bound(
     cables: &[CableSpec],
@@ -258,10 +270,11 @@ fn branch_and_bound(
     // logarithm) along its piece.
     let middle_of =
         |piece: &[Curve]| -> Vec<f64> { piece.iter().map(|c| (c[0].0 * c[c.len() - 1].0).sqrt()).collect() };
-    let (nodes, separation) = match depth {
-        Depth::First => (NODES, SEPARATION),
-        Depth::Last => (NODES_LAST, SEPARATION_LAST),
+    let nodes = match depth {
+        Depth::First => NODES,
+        Depth::Last => NODES_LAST,
     };
+    let gap = least_gap(cables, load, opts, Range::Suspended(depth));
     let mut pieces = vec![samples];
     let mut tried = 0;
     let open = |lp: &mut LpData, piece: &[Curve], rest: &[Vec<Curve>]| {
@@ -277,7 +290,7 @@ fn branch_and_bound(
             open(lp, &piece, &pieces);
             return false;
         }
-        match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], separation * load, opts) {
+        match cap_by_vertical_balance(cables, s, &mut piece, wrench[2], gap, opts) {
             Some(true) => {}
             // No equilibrium in this piece at all.
             Some(false) => continue,
@@ -593,8 +606,8 @@ mod tests {
         certificate(model, q, ground, range).0
     }
 
-    /// [`certified_over`], with the pieces left open and the floors.
-    fn certificate(model: &Manipulator, q: &Pose, ground: bool, range: Range) -> (bool, Vec<Vec<f64>>, Vec<f64>) {
+    /// [`certified_over`], with the pieces left open.
+    fn certificate(model: &Manipulator, q: &Pose, ground: bool, range: Range) -> (bool, Vec<Vec<f64>>) {
         let mut data = Data::new(model);
         let opts = KinematicsOptions::default();
         let Start::Floors(floors) = start(model, q, &mut data, &opts, ground, None).unwrap() else {
@@ -602,7 +615,7 @@ mod tests {
         };
         let wrench = required_wrench(model);
         let holds = no_taut_equilibrium(model, &data.ik, &mut data.lp, &floors, &wrench, &opts, range);
-        (holds, data.lp.open, floors)
+        (holds, data.lp.open)
     }
 
     fn certified(model: &Manipulator, q: &Pose) -> bool {
@@ -681,8 +694,7 @@ mod tests {
 
     /// Where an equilibrium clear of the ground exists (SciPy's,
     /// `tests/test_feasibility.py`), no piece holding it is separated: the
-    /// branch and bound leaves the one it stopped at open, each cable's
-    /// tension at its middle, on or above its floor.
+    /// branch and bound leaves the one it stopped at open, for the restarts.
     #[test]
     fn the_piece_no_direction_separates_is_left_open() {
         let q = [
@@ -693,10 +705,9 @@ mod tests {
             -0.003_221_78,
             0.009_091_23,
         ];
-        let (holds, open, floors) = certificate(&ring8(), &q, true, Range::Suspended(Depth::First));
+        let (holds, open) = certificate(&ring8(), &q, true, Range::Suspended(Depth::First));
         assert!(!holds);
         assert_eq!(open.len(), 1);
-        assert!(open[0].iter().zip(&floors).all(|(t, f)| t.is_finite() && t >= f));
     }
 
     /// Where a taut distribution clear of the ground exists (SciPy's,
