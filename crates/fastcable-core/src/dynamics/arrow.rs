@@ -295,6 +295,33 @@ impl Arrow {
         Ok(())
     }
 
+    /// Solves (K - sigma M) x = b in place for the platform alone (no
+    /// chains), K - sigma M symmetrised as [`Arrow::factor_only`] takes it:
+    /// by Cholesky where it is positive definite, else by LU. For a tangent
+    /// that serves one solve (the quasi-static Newton takes a fresh one at
+    /// every iteration), this is a fraction of forming its inverse.
+    ///
+    /// # Errors
+    /// [`CableError::Singular`] where it is singular or there is no
+    /// platform.
+    pub(crate) fn solve_hub(&self, sigma: f64, b: &mut [f64]) -> Result<()> {
+        let singular = CableError::Singular {
+            what: "the platform's block of K - sigma M",
+        };
+        let Some((k, m)) = &self.hub else {
+            return Err(singular);
+        };
+        let schur = k - m * sigma;
+        let sym = (schur + schur.transpose()) * 0.5;
+        let rhs = Vector6::from_column_slice(&b[..6]);
+        let x = match sym.cholesky() {
+            Some(c) => c.solve(&rhs),
+            None => sym.lu().solve(&rhs).ok_or(singular)?,
+        };
+        b[..6].copy_from_slice(x.as_slice());
+        Ok(())
+    }
+
     /// Solves (K - sigma M) x = b in place with `f` = [`Arrow::factor`]'s.
     ///
     /// Each sweep along a chain is a chain of dependent 3x3 products; the

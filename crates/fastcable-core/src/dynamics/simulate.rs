@@ -736,9 +736,10 @@ impl Simulation {
             self.residual(&mut body, lengths, wrench, &a1, &v1, false, &mut d)?;
             if let Body::QuasiStatic { .. } = body {
                 // The platform alone: Newton's own tangent, every iteration.
-                self.lin.arrow.factor_only(-c, &mut self.factors[which])?;
+                self.lin.arrow.solve_hub(-c, &mut d)?;
+            } else {
+                self.lin.arrow.solve(&self.factors[which], &mut d);
             }
-            self.lin.arrow.solve(&self.factors[which], &mut d);
             for (x, dx) in delta.iter_mut().zip(d.iter_mut()) {
                 *dx = -*dx;
                 *x += *dx;
