@@ -133,7 +133,7 @@ pub(crate) fn no_taut_equilibrium(
     let load = wrench.norm() + largest;
     let top = REACH * load;
     // Each cable's sampled wrenches, lowest tension first.
-    let mut samples: Vec<Vec<(f64, Vector6<f64>)>> = Vec::with_capacity(m);
+    let mut samples: Vec<Curve> = Vec::with_capacity(m);
     for i in 0..m {
         let stop = (range == Range::Limits).then_some(cables[i].tension_max);
         let Some(curve) = sample(&cables[i], s, i, floors[i], top, stop, opts) else {
@@ -159,7 +159,7 @@ fn separates(
     cables: &[CableSpec],
     s: &IkScratch,
     lp: &mut LpData,
-    samples: &[Vec<(f64, Vector6<f64>)>],
+    samples: &[Curve],
     floors: &[f64],
     wrench: &Vector6<f64>,
     load: f64,
@@ -251,7 +251,7 @@ fn branch_and_bound(
     cables: &[CableSpec],
     s: &IkScratch,
     lp: &mut LpData,
-    samples: Vec<Vec<(f64, Vector6<f64>)>>,
+    samples: Vec<Curve>,
     wrench: &Vector6<f64>,
     load: f64,
     opts: &KinematicsOptions,
@@ -318,14 +318,8 @@ fn branch_and_bound(
             }
             // Every curve down to one interval: the widest (in its
             // tension's ratio) gains its middle state.
-            let i = (0..piece.len()).fold(0, |b, i| {
-                let ratio = |c: &Curve| c[c.len() - 1].0 / c[0].0;
-                if ratio(&piece[i]) > ratio(&piece[b]) {
-                    i
-                } else {
-                    b
-                }
-            });
+            let ratio = |c: &Curve| c[c.len() - 1].0 / c[0].0;
+            let i = (0..piece.len()).fold(0, |b, i| if ratio(&piece[i]) > ratio(&piece[b]) { i } else { b });
             let (low, high) = (piece[i][0], piece[i][piece[i].len() - 1]);
             let mid = (low.0 * high.0).sqrt();
             let on = if high.0 > (1.0 + 1e-9) * low.0 {
@@ -364,7 +358,7 @@ fn branch_and_bound(
 fn cap_by_vertical_balance(
     cables: &[CableSpec],
     s: &IkScratch,
-    samples: &mut [Vec<(f64, Vector6<f64>)>],
+    samples: &mut [Curve],
     f_z: f64,
     margin: f64,
     opts: &KinematicsOptions,
@@ -424,7 +418,7 @@ fn sample(
     top: f64,
     stop: Option<f64>,
     opts: &KinematicsOptions,
-) -> Option<Vec<(f64, Vector6<f64>)>> {
+) -> Option<Curve> {
     let middle = s.signed[i].clamp(floor, stop.unwrap_or(top).max(floor));
     let first = point(spec, s, i, (s.state.forces[i], s.state.lengths[i]), middle, opts)?;
     let mut up = vec![(middle, wrench_of(s, i, &first))];
