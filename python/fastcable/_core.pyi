@@ -384,6 +384,7 @@ class Simulator:
         start: float = 0.0,
         payout: str = "uniform",
         tolerance: float = 1e-12,
+        integrator: str = "implicit",
     ) -> Simulator: ...
     def run(self, times: _F, lengths: _F, wrench: _F) -> SimRecord: ...
     def sample(self) -> SimRecord: ...
@@ -441,4 +442,5 @@ def simulate_batch(
     max_step: float,
     tolerance: float = 1e-12,
     raise_errors: bool = True,
+    integrator: str = "implicit",
 ) -> list[SimRecord | None]: ...

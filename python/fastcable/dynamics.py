@@ -412,6 +412,33 @@ class Simulation:
 
 
 Controller = Callable[[float, Float, Float], npt.ArrayLike]
+Integrator = Literal["implicit", "trigonometric"]
+
+#: Each integrator's default (rtol, atol, max_step): the trigonometric one's
+#: tolerance bounds the error of the force's quadratic in time, and at 1e-2 it
+#: follows the FAST 40 m ring-downs to 0.5% of their motion (see the guide).
+DEFAULTS = {"implicit": (1e-4, 1e-7, 0.05), "trigonometric": (1e-2, 1e-5, 0.5)}
+
+
+def _check_integrator(integrator: object, cable: str) -> None:
+    if integrator not in DEFAULTS:
+        raise invalid("integrator", integrator, 'must be "implicit" or "trigonometric"')
+    if integrator == "trigonometric" and cable == "lumped":
+        raise invalid(
+            "integrator", integrator, 'is for the quasi-static cables ("catenary" or "line")'
+        )
+
+
+def _steps(
+    rtol: float | None, atol: float | None, max_step: float | None, integrator: str
+) -> dict[str, float]:
+    given = (rtol, atol, max_step)
+    return {
+        name: float(default if v is None else v)
+        for name, v, default in zip(
+            ("rtol", "atol", "max_step"), given, DEFAULTS[integrator], strict=True
+        )
+    }
 
 
 def simulate(
@@ -423,12 +450,13 @@ def simulate(
     initial: npt.ArrayLike | None = None,
     wrench: npt.ArrayLike | None = None,
     segments: int | None = None,
-    rtol: float = 1e-4,
-    atol: float = 1e-7,
-    max_step: float = 0.05,
+    rtol: float | None = None,
+    atol: float | None = None,
+    max_step: float | None = None,
     payout: Literal["uniform", "end"] = "uniform",
     guess: npt.ArrayLike | None = None,
     tolerance: float = 1e-12,
+    integrator: Integrator = "implicit",
 ) -> Simulation:
     """The platform's motion on its cables over the times ``t``, with winches and a wrench.
 
@@ -441,6 +469,20 @@ def simulate(
     bounded, without drift). The steps need not stop at the times of ``t``:
     the states there come from a quintic through the ends of their step.
     Axial damping is each cable's ``damping_n_s``.
+
+    For the quasi-static cables, ``integrator="trigonometric"`` is the
+    faster choice for runs of seconds to minutes: each step integrates the
+    platform's oscillators at the stiffness of its start exactly and the
+    rest of the force as a quadratic in time (three evaluations of the
+    cables a step), so its steps follow how far the force departs from
+    linear, not the platform's periods. Its tolerance bounds the error of
+    that quadratic (relative to the larger of the step's displacement and
+    its velocity times the step). It is not symmetric: without damping its
+    energy drifts with the tolerance (at its default rtol 1e-2, the FAST 40 m
+    ring-down from a 1 cm kick keeps its total energy to 3e-4 over 600 s
+    but loses most of the motion's), where the implicit integrator keeps
+    it. Between steps its tensions and energy come from expansions about
+    both ends of the step.
 
     Parameters
     ----------
@@ -465,10 +507,12 @@ def simulate(
         of mass, N; moment about it, N m; inertial frame), linear in between.
     segments : int, optional
         Segments per cable of the lumped model (default 20).
-    rtol, atol : float
-        The local error tolerances.
-    max_step : float
-        The longest step (s).
+    rtol, atol : float, optional
+        The local error tolerances (default 1e-4 and 1e-7 for the implicit
+        integrator, 1e-2 and 1e-5 for the trigonometric one).
+    max_step : float, optional
+        The longest step (s): default 0.05, or 0.5 for the trigonometric
+        integrator.
     payout : {"uniform", "end"}
         How a winch's pay-out reaches a lumped cable: every segment takes an
         equal share (smooth at any length), or the segment at the anchor
@@ -478,6 +522,9 @@ def simulate(
         Where FK starts looking for the default start (as :meth:`Manipulator.fk`).
     tolerance : float
         Relative tolerance of the static cable solves.
+    integrator : {"implicit", "trigonometric"}
+        The implicit composition (every model), or the trigonometric
+        integrator (the quasi-static models ``"catenary"`` and ``"line"``).
 
     Returns
     -------
@@ -487,6 +534,7 @@ def simulate(
         raise invalid("inertia_kg_m2", None, "the model has no platform inertia: dynamics need it")
     if cable not in ("lumped", "catenary", "line"):
         raise invalid("cable", cable, 'must be "lumped", "catenary" or "line"')
+    _check_integrator(integrator, cable)
     times = np.ascontiguousarray(np.asarray(t, dtype=np.float64))
     if times.ndim != 1 or len(times) < 1 or not np.all(np.isfinite(times)):
         raise invalid("t", t, "must be a 1-D array of finite times")
@@ -534,12 +582,11 @@ def simulate(
         np.ascontiguousarray(first),
         segments=seg,
         settle=initial is None,
-        rtol=float(rtol),
-        atol=float(atol),
-        max_step=float(max_step),
+        **_steps(rtol, atol, max_step, integrator),
         start=float(times[0]),
         payout=payout,
         tolerance=tolerance,
+        integrator=integrator,
     )
     # The start: no time passes, the first wrench is set.
     records = [sim.run(times[:1], first[None, :], wrenches[:1])]
@@ -581,11 +628,12 @@ def simulate_batch(
     initial: npt.ArrayLike | None = None,
     wrench: npt.ArrayLike | None = None,
     segments: int | None = None,
-    rtol: float = 1e-4,
-    atol: float = 1e-7,
-    max_step: float = 0.05,
+    rtol: float | None = None,
+    atol: float | None = None,
+    max_step: float | None = None,
     on_error: OnError = "raise",
     tolerance: float = 1e-12,
+    integrator: Integrator = "implicit",
 ) -> list[Simulation | None]:
     """Independent simulations in parallel: parameter draws, gusts, starts.
 
@@ -600,7 +648,7 @@ def simulate_batch(
     ----------
     robots : Manipulator or sequence of Manipulator
         One robot for every run, or one per run (the same number of cables).
-    t, lengths, cable, segments, rtol, atol, max_step, tolerance
+    t, lengths, cable, segments, rtol, atol, max_step, tolerance, integrator
         As for :func:`simulate` (``lengths`` a table).
     initial : array_like, (k, 6) or (k, 12), optional
         Each run's start (default: at rest in the equilibrium of the first
@@ -638,6 +686,7 @@ def simulate_batch(
             )
     if cable not in ("lumped", "catenary", "line"):
         raise invalid("cable", cable, 'must be "lumped", "catenary" or "line"')
+    _check_integrator(integrator, cable)
     n_t, m = len(times), fleet[0].n_cables
     if times.ndim != 1 or n_t < 1 or np.any(np.diff(times) < 0) or not np.all(np.isfinite(times)):
         raise invalid("t", t, "must be a 1-D array of finite, non-decreasing times")
@@ -671,11 +720,10 @@ def simulate_batch(
         table,
         np.ascontiguousarray(loads),
         segments=seg,
-        rtol=float(rtol),
-        atol=float(atol),
-        max_step=float(max_step),
+        **_steps(rtol, atol, max_step, integrator),
         tolerance=tolerance,
         raise_errors=on_error == "raise",
+        integrator=integrator,
     )
     out: list[Simulation | None] = []
     for rec in records:

@@ -873,11 +873,12 @@ class Manipulator:
         initial: npt.ArrayLike | None = None,
         wrench: npt.ArrayLike | None = None,
         segments: int | None = None,
-        rtol: float = 1e-4,
-        atol: float = 1e-7,
-        max_step: float = 0.05,
+        rtol: float | None = None,
+        atol: float | None = None,
+        max_step: float | None = None,
         payout: Literal["uniform", "end"] = "uniform",
         guess: npt.ArrayLike | None = None,
+        integrator: Literal["implicit", "trigonometric"] = "implicit",
     ) -> Simulation:
         """The platform's motion in time, with winches and a wrench.
 
@@ -896,6 +897,7 @@ class Manipulator:
             max_step=max_step,
             payout=payout,
             guess=guess,
+            integrator=integrator,
         )
 
     def wrench(

@@ -1,22 +1,32 @@
 //! The FAST 40 m ring-down of `benches/bench_dynamics.py`, in Rust alone,
-//! for profiling the integrator: `ringdown MODEL REPEATS`, MODEL `lumped`
-//! (40 segments a cable) or `catenary` (quasi-static cables). Prints the
+//! for profiling the integrator: `ringdown MODEL REPEATS [RTOL]`, MODEL
+//! `lumped` (40 segments a cable), `catenary` (quasi-static cables) or
+//! `trigonometric` (quasi-static cables, the trigonometric integrator at
+//! RTOL, default 0.01, atol RTOL / 1000). Prints the
 //! median and the fastest wall time of a 5 s run sampled every 10 ms, its steps, rejected
 //! steps and Newton iterations.
 
 use std::process::ExitCode;
 use std::time::Instant;
 
-use fastcable_core::dynamics::{ModeModel, SimOptions, Simulation};
+use fastcable_core::dynamics::{Integrator, ModeModel, SimOptions, Simulation};
 use fastcable_core::{ik, CableModel, KinematicsOptions, Manipulator};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
+    let mut opts = SimOptions::default();
     let which = match args.get(1).map(String::as_str) {
         Some("lumped") => ModeModel::Lumped,
         Some("catenary") => ModeModel::QuasiStatic(CableModel::Catenary),
+        Some("trigonometric") => {
+            opts.integrator = Integrator::Trigonometric;
+            opts.rtol = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.01);
+            opts.atol = opts.rtol * 1e-3;
+            opts.max_step = 0.5;
+            ModeModel::QuasiStatic(CableModel::Catenary)
+        }
         _ => {
-            eprintln!("usage: ringdown lumped|catenary [REPEATS]");
+            eprintln!("usage: ringdown lumped|catenary|trigonometric [REPEATS] [RTOL]");
             return ExitCode::FAILURE;
         }
     };
@@ -36,17 +46,8 @@ fn main() -> ExitCode {
     let mut walls = Vec::new();
     for _ in 0..repeats {
         let t0 = Instant::now();
-        let run = Simulation::new(
-            &m,
-            which,
-            &start,
-            &[0.0; 6],
-            &sol.lengths,
-            40,
-            false,
-            &SimOptions::default(),
-        )
-        .and_then(|mut sim| sim.run(&times, &lengths, &wrench, |_| {}).map(|()| sim));
+        let run = Simulation::new(&m, which, &start, &[0.0; 6], &sol.lengths, 40, false, &opts)
+            .and_then(|mut sim| sim.run(&times, &lengths, &wrench, |_| {}).map(|()| sim));
         walls.push(t0.elapsed().as_secs_f64());
         match run {
             Ok(sim) if walls.len() == repeats => {

@@ -1,7 +1,7 @@
 //! Bindings of the simulation in time: a running simulator, the states a
 //! run records, and independent runs in parallel.
 
-use fastcable_core::dynamics::{self, Payout, Run, Sample, SimOptions, Simulation};
+use fastcable_core::dynamics::{self, Integrator, Payout, Run, Sample, SimOptions, Simulation};
 use fastcable_core::Pose;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -19,6 +19,16 @@ fn parse_payout(name: &str) -> PyResult<Payout> {
         "end" => Ok(Payout::EndSegment),
         other => Err(PyValueError::new_err(format!(
             "payout must be \"uniform\" or \"end\", got {other:?}"
+        ))),
+    }
+}
+
+fn parse_integrator(name: &str) -> PyResult<Integrator> {
+    match name {
+        "implicit" => Ok(Integrator::Implicit),
+        "trigonometric" => Ok(Integrator::Trigonometric),
+        other => Err(PyValueError::new_err(format!(
+            "integrator must be \"implicit\" or \"trigonometric\", got {other:?}"
         ))),
     }
 }
@@ -118,7 +128,7 @@ impl Simulator {
     /// A simulation of `model` from `pose` (6,) with `velocity` (6,) and
     /// commanded `lengths` (m,), for cable "lumped", "catenary" or "line".
     #[new]
-    #[pyo3(signature = (model, cable, pose, velocity, lengths, *, segments, settle, rtol, atol, max_step, start = 0.0, payout = "uniform", tolerance = 1e-12))]
+    #[pyo3(signature = (model, cable, pose, velocity, lengths, *, segments, settle, rtol, atol, max_step, start = 0.0, payout = "uniform", tolerance = 1e-12, integrator = "implicit"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -135,9 +145,11 @@ impl Simulator {
         start: f64,
         payout: &str,
         tolerance: f64,
+        integrator: &str,
     ) -> PyResult<Self> {
         let which = mode_model(cable)?;
         let payout = parse_payout(payout)?;
+        let integrator = parse_integrator(integrator)?;
         let q: Pose = row_of(&pose, "initial")?;
         let v: [f64; 6] = row_of(&velocity, "initial")?;
         let l = slice(&lengths, "lengths")?;
@@ -148,6 +160,7 @@ impl Simulator {
             max_step,
             kinematics,
             payout,
+            integrator,
             ..SimOptions::default()
         };
         let robot = &model.inner;
@@ -217,7 +230,7 @@ impl Simulator {
 /// as (k * n_t, 6) (or (0, 6) for none). One record per run; failed runs
 /// raise (row = run) unless `raise_errors` is false, then give None.
 #[pyfunction]
-#[pyo3(signature = (models, cable, starts, settle, times, lengths, wrenches, *, segments, rtol, atol, max_step, tolerance = 1e-12, raise_errors = true))]
+#[pyo3(signature = (models, cable, starts, settle, times, lengths, wrenches, *, segments, rtol, atol, max_step, tolerance = 1e-12, raise_errors = true, integrator = "implicit"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate_batch(
     py: Python<'_>,
@@ -234,8 +247,10 @@ pub(crate) fn simulate_batch(
     max_step: f64,
     tolerance: f64,
     raise_errors: bool,
+    integrator: &str,
 ) -> PyResult<Vec<Option<SimRecord>>> {
     let which = mode_model(cable)?;
+    let integrator = parse_integrator(integrator)?;
     let t = slice(&times, "t")?;
     let first = models
         .first()
@@ -268,6 +283,7 @@ pub(crate) fn simulate_batch(
         atol,
         max_step,
         kinematics,
+        integrator,
         ..SimOptions::default()
     };
     let runs: Vec<Run<'_>> = models

@@ -33,6 +33,7 @@ mod lumped;
 mod modes;
 mod projection;
 mod simulate;
+mod trig;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -48,7 +49,7 @@ use crate::pulley;
 pub use cable::{cable_modes, CableModes};
 use lumped::{Lumped, LumpedCable, Platform};
 pub use modes::{modes, modes_batch, Modes};
-pub use simulate::{simulate_batch, Payout, Run, RunRecord, Sample, SimOptions, Simulation};
+pub use simulate::{simulate_batch, Integrator, Payout, Run, RunRecord, Sample, SimOptions, Simulation};
 
 /// Which model of the cables the modes are of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -48,6 +48,8 @@ use crate::pose::validate_pose;
 use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, rotation_vector, Pose};
 use crate::pulley;
 
+mod trigonometric;
+
 /// Options of [`Simulation`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
@@ -65,6 +67,8 @@ pub struct SimOptions {
     pub payout: Payout,
     /// Options of the quasi-static cables' solves.
     pub kinematics: KinematicsOptions,
+    /// How the steps are taken.
+    pub integrator: Integrator,
 }
 
 impl Default for SimOptions {
@@ -76,8 +80,26 @@ impl Default for SimOptions {
             max_steps: 10_000_000,
             payout: Payout::Uniform,
             kinematics: KinematicsOptions::default(),
+            integrator: Integrator::Implicit,
         }
     }
+}
+
+/// The integrator of [`Simulation`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Integrator {
+    /// Suzuki's fourth-order composition of the trapezoidal rule (the
+    /// default): implicit, for every model; its energy stays bounded
+    /// without drift.
+    #[default]
+    Implicit,
+    /// The platform's oscillators at each step's start integrated exactly
+    /// and the rest as a quadratic force in time (see the module
+    /// `trigonometric`): explicit, for the quasi-static models only; steps
+    /// much longer than the platform's periods where the force is near
+    /// linear.
+    Trigonometric,
 }
 
 /// How a winch's pay-out reaches a lumped cable.
@@ -164,6 +186,8 @@ pub struct Simulation {
     last_error: Option<(f64, f64)>,
     /// Newton's contraction at the last substep, as eta = rate / (1 - rate).
     contraction: f64,
+    /// The trigonometric integrator's linearisation at the current state.
+    trig: Option<trigonometric::Linear>,
 }
 
 impl Simulation {
@@ -195,6 +219,13 @@ impl Simulation {
             crate::error::finite("initial", v)?;
         }
         validate_options(opts)?;
+        if opts.integrator == Integrator::Trigonometric && which == ModeModel::Lumped {
+            return Err(CableError::InvalidInput {
+                name: "integrator",
+                value: f64::NAN,
+                reason: "the trigonometric integrator is for the quasi-static cables",
+            });
+        }
         let mut data = Data::new(model);
         let m = model.n_cables();
         let mut wrapped = vec![0.0; m];
@@ -256,6 +287,7 @@ impl Simulation {
             stages: Vec::new(),
             last_error: None,
             contraction: 1.0,
+            trig: None,
         };
         sim.accelerate()?;
         let (body, vel) = (sim.body.clone(), sim.vel.clone());
@@ -393,11 +425,23 @@ impl Simulation {
             let h = self.h.min(self.opts.max_step).min(t1 - self.t);
             let last = h >= t1 - self.t;
             let t_next = if last { t1 } else { self.t + h };
-            let tried = self.composite(self.t, h, &at);
+            let trig = self.opts.integrator == Integrator::Trigonometric;
+            let tried = if trig {
+                self.trig_step(self.t, h, &at)
+                    .map(|(step, state, err)| (Tried::Trig(Box::new(step)), state, err))
+            } else {
+                self.composite(self.t, h, &at)
+                    .map(|(start, state, moved, err)| (Tried::Composite(Box::new(start), moved), state, err))
+            };
             match tried {
-                Ok((start, state, moved, err)) if err <= 1.0 => {
+                Ok((tried, state, err)) if err <= 1.0 => {
                     while next < times.len() && times[next] < t_next {
-                        let s = self.between(self.t, h, &start, &state, &moved, times[next], &at)?;
+                        let s = match &tried {
+                            Tried::Composite(start, moved) => {
+                                self.between(self.t, h, start, &state, moved, times[next], &at)?
+                            }
+                            Tried::Trig(step) => self.trig_between(step, times[next], &at)?,
+                        };
                         record(s);
                         next += 1;
                     }
@@ -406,30 +450,52 @@ impl Simulation {
                     (self.lengths, self.wrench) = at(t_next);
                     self.steps += 1;
                     taken += 1;
-                    self.taken_stages = Some((h, std::mem::take(&mut self.stages)));
+                    // The error estimate's order in h.
+                    let order = if trig { 4 } else { 5 };
                     // The next step grows only as far as both this step's
                     // error and the last one's, scaled to this size, allow:
                     // an oscillation's error estimate passes near zero, and
                     // a step grown on that alone is rejected.
                     let judged = match self.last_error {
-                        Some((h0, e0)) => err.max(e0 * (h / h0).powi(5)),
+                        Some((h0, e0)) => err.max(e0 * (h / h0).powi(order)),
                         None => err,
                     };
                     self.last_error = Some((h, err));
-                    let grow = if judged > 0.0 { 0.9 * judged.powf(-0.2) } else { 2.0 };
-                    // A step that would grow by less than a fifth keeps its
-                    // size, and its factors.
-                    self.h = if (1.0..1.2).contains(&grow) && self.factored == Some(h) {
-                        h
+                    let grow = if judged > 0.0 {
+                        0.9 * judged.powf(-1.0 / f64::from(order))
                     } else {
-                        h * grow.clamp(0.2, 2.0)
+                        2.0
                     };
-                    self.refresh()?;
+                    if let Tried::Trig(step) = tried {
+                        // The end was evaluated and linearised at this
+                        // command: its energy is the state's.
+                        self.trig = Some(step.end);
+                        let (body, vel) = (self.body.clone(), self.vel.clone());
+                        self.energy = self.total_energy(&body, &vel);
+                        self.h = h * grow.clamp(0.2, 2.0);
+                    } else {
+                        self.taken_stages = Some((h, std::mem::take(&mut self.stages)));
+                        // A step that would grow by less than a fifth keeps
+                        // its size, and its factors.
+                        self.h = if (1.0..1.2).contains(&grow) && self.factored == Some(h) {
+                            h
+                        } else {
+                            h * grow.clamp(0.2, 2.0)
+                        };
+                        self.refresh()?;
+                    }
                     self.check_limits();
                 }
                 Ok((.., err)) => {
                     self.rejected += 1;
-                    self.h = h * (0.9 * err.powf(-0.2)).clamp(0.1, 0.5);
+                    let order = if trig { 4.0 } else { 5.0 };
+                    self.h = h * (0.9 * err.powf(-1.0 / order)).clamp(0.1, 0.5);
+                    if self.h < 1e-12 {
+                        return Err(CableError::NotConverged {
+                            iterations: u32::try_from(taken).unwrap_or(u32::MAX),
+                            residual: err,
+                        });
+                    }
                 }
                 Err(CableError::NotConverged { .. } | CableError::Singular { .. }) => {
                     self.rejected += 1;
@@ -453,6 +519,8 @@ impl Simulation {
         self.refresh()?;
         if jumped {
             self.accelerate()?;
+            // The linearisation was of the command before the jump.
+            self.trig = None;
         }
         for _ in next..times.len() {
             record(self.sample());
@@ -1070,6 +1138,13 @@ impl Command {
         let l = la.iter().zip(lb).map(|(a, b)| a + (b - a) * s).collect();
         (l, self.wrench[i - 1] + (self.wrench[i] - self.wrench[i - 1]) * s)
     }
+}
+
+/// A step tried: what its states between need.
+enum Tried {
+    /// The composition's start and its coordinates' displacement.
+    Composite(Box<State>, Vec<f64>),
+    Trig(Box<trigonometric::TrigStep>),
 }
 
 /// A state of the integration: the body and its velocity and

@@ -1,0 +1,404 @@
+//! The trigonometric integrator of the quasi-static models: each step
+//! integrates the platform's oscillators at the stiffness of its start
+//! exactly, and the rest of the motion (what the stiffness changes along
+//! the step, its asymmetric part, the rotation's kinematics, the winches
+//! and the wrench) as a force polynomial in time.
+//!
+//! A step of h from the state (x_n, R_n, v_n, omega_n) writes the platform
+//! as x = x_n + dx, R = exp([theta]x) R_n and xi = (dx, theta), and its
+//! equations as M xi'' = -K xi + M r, K the symmetric part of the
+//! stiffness at the start, M the mass there (see [`super::super::trig`]).
+//! The modal force g = Phi^-1 r is sampled at t = 0 (the start's own
+//! acceleration), h / 2 and h, the last two on a flow that holds g at its
+//! start value, and the quadratic through the three samples is integrated
+//! exactly. The end is then evaluated with its stiffness, for the next
+//! step's oscillators. So a step costs three evaluations of the cables,
+//! whatever its length against the platform's periods: a linear system is
+//! integrated exactly, and the step follows only how far the force departs
+//! from it.
+//!
+//! The local error estimate is the quadratic's own part, what the chord
+//! through g(0) and g(h) would miss, kept below `atol + rtol s` per
+//! coordinate with s the larger of the step's displacement and its
+//! velocities times h. The states between steps are the same flow at
+//! their time; the static catenaries' end forces there are each end's
+//! first-order expansion in the cable's span and height, blended linearly
+//! across the step (exact at both ends), and the potential energy each end's
+//! second-order expansion, blended alike. Cables over pulleys and the line
+//! model are evaluated there in full.
+
+use nalgebra::{Matrix2, Matrix3, Matrix6, Rotation3, Vector2, Vector3, Vector6};
+
+use super::super::trig::{rotation_jacobian, Oscillators};
+use super::{mass_solve, Body, Sample, Simulation, State};
+use crate::catenary::EndForces;
+use crate::equilibrium::{evaluate_at, forces_at};
+use crate::error::{CableError, Result};
+use crate::force::CableModel;
+use crate::geometry::CableGeometry;
+use crate::pose::euler_angles;
+
+/// The platform linearised at one state: its oscillators, and what the
+/// states near it expand from.
+#[derive(Debug, Clone)]
+pub(super) struct Linear {
+    osc: Oscillators,
+    /// The symmetric part of the stiffness (twist basis).
+    stiffness: Matrix6<f64>,
+    /// The cables' and the weight's wrench there (N, N m).
+    statics: Vector6<f64>,
+    /// The potential energy there (J).
+    potential: f64,
+    position: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    /// Each cable's static solution there.
+    ends: Vec<CableEnd>,
+}
+
+/// One static catenary's solution and its gain d(H, V_A)/d(span, height).
+#[derive(Debug, Clone, Copy)]
+struct CableEnd {
+    span: f64,
+    height: f64,
+    forces: EndForces,
+    gain: Matrix2<f64>,
+}
+
+impl CableEnd {
+    fn forces_at(&self, span: f64, height: f64) -> Vector2<f64> {
+        Vector2::new(self.forces.horizontal, self.forces.vertical_a)
+            + self.gain * Vector2::new(span - self.span, height - self.height)
+    }
+}
+
+/// A step taken: what its states between need.
+#[derive(Debug, Clone)]
+pub(super) struct TrigStep {
+    t0: f64,
+    h: f64,
+    /// The modal velocity at the start.
+    v0: Vector6<f64>,
+    /// The modal force's coefficients of 1, t and t^2.
+    force: [Vector6<f64>; 3],
+    /// The rotation vector at the end, about the start's attitude.
+    turn: Vector3<f64>,
+    start: Linear,
+    pub(super) end: Linear,
+}
+
+impl Simulation {
+    /// The platform at `body` with velocity `vel` under `lengths` and
+    /// `wrench`, linearised: its oscillators and expansions, and its
+    /// acceleration (v', omega'). Leaves the evaluation in `self.data`.
+    pub(super) fn linearise(
+        &mut self,
+        body: &Body,
+        vel: &[f64],
+        lengths: &[f64],
+        wrench: &Vector6<f64>,
+    ) -> Result<(Linear, Vec<f64>)> {
+        let Body::QuasiStatic { position, rotation, .. } = body else {
+            return Err(CableError::Singular {
+                what: "the trigonometric integrator needs quasi-static cables",
+            });
+        };
+        let (position, rotation) = (*position, *rotation);
+        let mut b = body.clone();
+        let mut r = Vec::with_capacity(6);
+        self.residual(&mut b, lengths, wrench, &[0.0; 6], vel, true, &mut r)?;
+        let mut acc: Vec<f64> = r.iter().map(|x| -x).collect();
+        mass_solve(&self.lin.arrow, &mut acc)?;
+        let (k, m) = self.lin.arrow.hub.ok_or(CableError::Singular { what: "no platform" })?;
+        let ev = &self.data.eval;
+        let linear = Linear {
+            osc: Oscillators::new(&k, &m)?,
+            stiffness: 0.5 * (k + k.transpose()),
+            statics: ev.statics,
+            potential: ev.energy,
+            position,
+            rotation,
+            ends: ev
+                .cables
+                .iter()
+                .zip(&ev.geometry)
+                .map(|(c, g)| CableEnd {
+                    span: g.span,
+                    height: g.height,
+                    forces: c.ends,
+                    gain: c.gain,
+                })
+                .collect(),
+        };
+        Ok((linear, acc))
+    }
+
+    /// The acceleration xi'' in the step's coordinates at xi = (dx,
+    /// theta) with rate (dx', theta') about `start`, under `lengths` and
+    /// `wrench`: the cables' forces alone, no stiffness.
+    fn stage(
+        &mut self,
+        kind: CableModel,
+        start: &Linear,
+        xi: &Vector6<f64>,
+        rate: &Vector6<f64>,
+        lengths: &[f64],
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>> {
+        let theta = Vector3::new(xi[3], xi[4], xi[5]);
+        let theta_dot = Vector3::new(rate[3], rate[4], rate[5]);
+        let position = start.position + Vector3::new(xi[0], xi[1], xi[2]);
+        let rotation = Rotation3::new(theta).into_inner() * start.rotation;
+        let warm = std::mem::take(&mut self.data.warm);
+        let evaluated = match kind {
+            CableModel::Catenary => forces_at(
+                &self.model,
+                lengths,
+                &position,
+                &rotation,
+                &warm,
+                &self.opts.kinematics,
+                &mut self.data.eval,
+            ),
+            CableModel::Line => {
+                let a = euler_angles(&rotation);
+                let q = [position.x, position.y, position.z, a[0], a[1], a[2]];
+                evaluate_at(
+                    &self.model,
+                    kind,
+                    lengths,
+                    &q,
+                    &warm,
+                    &self.opts.kinematics,
+                    &mut self.data.eval,
+                )
+            }
+        };
+        self.data.warm = warm;
+        evaluated?;
+        if kind == CableModel::Catenary {
+            self.data.keep_warm(lengths);
+        }
+        let w = self.data.eval.statics + wrench;
+        let (jl, djr) = rotation_jacobian(&theta, &theta_dot);
+        let omega = jl * theta_dot;
+        let j = rotation * self.inertia * rotation.transpose();
+        let moment = Vector3::new(w[3], w[4], w[5]) - omega.cross(&(j * omega));
+        let omega_dot = j.lu().solve(&moment).ok_or(CableError::Singular {
+            what: "the mass matrix",
+        })?;
+        let theta_ddot = jl.lu().solve(&(omega_dot - djr)).ok_or(CableError::Singular {
+            what: "the rotation vector's Jacobian",
+        })?;
+        let mass = self.model.mass();
+        Ok(Vector6::new(
+            w[0] / mass,
+            w[1] / mass,
+            w[2] / mass,
+            theta_ddot.x,
+            theta_ddot.y,
+            theta_ddot.z,
+        ))
+    }
+
+    /// One step of `h` from the current state (linearised in `self.trig`,
+    /// made so here if it is not) under the command `at`: the step, the
+    /// state at its end (evaluated and linearised only where the error is
+    /// within tolerance), and the local error over its tolerance.
+    pub(super) fn trig_step(
+        &mut self,
+        t0: f64,
+        h: f64,
+        at: &dyn Fn(f64) -> (Vec<f64>, Vector6<f64>),
+    ) -> Result<(TrigStep, State, f64)> {
+        let Body::QuasiStatic { kind, .. } = self.body else {
+            return Err(CableError::Singular {
+                what: "the trigonometric integrator needs quasi-static cables",
+            });
+        };
+        let start = match &self.trig {
+            Some(l) => l.clone(),
+            None => {
+                let (l, w) = at(t0);
+                let (body, vel) = (self.body.clone(), self.vel.clone());
+                let (lin, acc) = self.linearise(&body, &vel, &l, &w)?;
+                self.acc = acc;
+                self.trig = Some(lin.clone());
+                lin
+            }
+        };
+        let osc = &start.osc;
+        let v0 = osc.to_modal * Vector6::from_column_slice(&self.vel[..6]);
+        let g0 = osc.to_modal * Vector6::from_column_slice(&self.acc[..6]);
+        let zero = Vector6::zeros();
+        // The modal force at t from the state of the flow under `force`.
+        let sample = |sim: &mut Self, force: &[Vector6<f64>], t: f64| -> Result<Vector6<f64>> {
+            let (y, v) = osc.flow(&zero, &v0, force, t);
+            let (l, w) = at(t0 + t);
+            let a = sim.stage(kind, &start, &(osc.from_modal * y), &(osc.from_modal * v), &l, &w)?;
+            sim.iterations += 1;
+            Ok(osc.to_modal * a + osc.lambda.component_mul(&y))
+        };
+        let held = [g0];
+        // A trial state the cables cannot take (far off, where a step too
+        // long has thrown it) is a step to retry shorter.
+        let (Ok(g_half), Ok(g_one)) = (sample(self, &held, 0.5 * h), sample(self, &held, h)) else {
+            let state = State {
+                body: self.body.clone(),
+                vel: self.vel.clone(),
+                acc: self.acc.clone(),
+            };
+            let step = TrigStep {
+                t0,
+                h,
+                v0,
+                force: [g0, zero, zero],
+                turn: Vector3::zeros(),
+                end: start.clone(),
+                start,
+            };
+            return Ok((step, state, f64::INFINITY));
+        };
+        let c1 = (-3.0 * g0 + 4.0 * g_half - g_one) / h;
+        let c2 = 2.0 * (g0 - 2.0 * g_half + g_one) / (h * h);
+        let force = [g0, c1, c2];
+        let (y, v) = osc.flow(&zero, &v0, &force, h);
+        let (xi, rate) = (osc.from_modal * y, osc.from_modal * v);
+        // What the chord through g(0) and g(h) misses: c2 t (t - h),
+        // integrated exactly.
+        let mut miss = Vector6::zeros();
+        for i in 0..6 {
+            let p = super::super::trig::psi(osc.lambda[i] * h * h);
+            miss[i] = c2[i] * h.powi(4) * (2.0 * p[4] - p[3]);
+        }
+        let miss = osc.from_modal * miss;
+        let scale = self.model.platform_scale();
+        let (atol, rtol) = (self.opts.atol, self.opts.rtol);
+        let mut err: f64 = 0.0;
+        for i in 0..6 {
+            let w = if i >= 3 { scale } else { 1.0 };
+            let reach = xi[i].abs().max(h * rate[i].abs()).max(h * self.vel[i].abs());
+            err = err.max(miss[i].abs() * w / (atol + rtol * reach * w));
+        }
+        if !err.is_finite() {
+            err = f64::INFINITY;
+        }
+        let theta = Vector3::new(xi[3], xi[4], xi[5]);
+        let (jl, _) = rotation_jacobian(&theta, &Vector3::zeros());
+        let omega = jl * Vector3::new(rate[3], rate[4], rate[5]);
+        let body = Body::QuasiStatic {
+            kind,
+            position: start.position + Vector3::new(xi[0], xi[1], xi[2]),
+            rotation: Rotation3::new(theta).into_inner() * start.rotation,
+        };
+        let vel = vec![rate[0], rate[1], rate[2], omega.x, omega.y, omega.z];
+        if err > 1.0 {
+            let state = State {
+                body,
+                vel,
+                acc: vec![0.0; 6],
+            };
+            let step = TrigStep {
+                t0,
+                h,
+                v0,
+                force,
+                turn: theta,
+                end: start.clone(),
+                start,
+            };
+            return Ok((step, state, err));
+        }
+        let (l, w) = at(t0 + h);
+        let (end, acc) = self.linearise(&body, &vel, &l, &w)?;
+        self.iterations += 1;
+        let state = State { body, vel, acc };
+        Ok((
+            TrigStep {
+                t0,
+                h,
+                v0,
+                force,
+                turn: theta,
+                start,
+                end,
+            },
+            state,
+            err,
+        ))
+    }
+
+    /// The state at `tau` inside `step`: the step's flow there, and the
+    /// cables' forces and the energy from both ends' expansions.
+    pub(super) fn trig_between(
+        &mut self,
+        step: &TrigStep,
+        tau: f64,
+        at: &dyn Fn(f64) -> (Vec<f64>, Vector6<f64>),
+    ) -> Result<Sample> {
+        let Body::QuasiStatic { kind, .. } = self.body else {
+            return Err(CableError::Singular {
+                what: "the trigonometric integrator needs quasi-static cables",
+            });
+        };
+        let (a, b) = (&step.start, &step.end);
+        let t = (tau - step.t0).clamp(0.0, step.h);
+        let s = t / step.h;
+        let (y, v) = a.osc.flow(&Vector6::zeros(), &step.v0, &step.force, t);
+        let (xi, rate) = (a.osc.from_modal * y, a.osc.from_modal * v);
+        let theta = Vector3::new(xi[3], xi[4], xi[5]);
+        let (jl, _) = rotation_jacobian(&theta, &Vector3::zeros());
+        let omega = jl * Vector3::new(rate[3], rate[4], rate[5]);
+        let position = a.position + Vector3::new(xi[0], xi[1], xi[2]);
+        let rotation = Rotation3::new(theta).into_inner() * a.rotation;
+        let vel = vec![rate[0], rate[1], rate[2], omega.x, omega.y, omega.z];
+        let (lengths, wrench) = at(tau);
+        let body = Body::QuasiStatic {
+            kind,
+            position,
+            rotation,
+        };
+        if kind != CableModel::Catenary || self.model.has_pulleys() {
+            // Evaluated in full, the end's evaluation kept for its samples.
+            let kept = self.data.eval.clone();
+            let mut body = body;
+            self.forces_at(&mut body, &lengths, &wrench, &vel)?;
+            let energy = self.total_energy(&body, &vel);
+            let sample = self.sample_of(tau, &body, &vel, &lengths, energy);
+            self.data.eval = kept;
+            return Ok(sample);
+        }
+        let m = self.model.n_cables();
+        let (mut tp, mut ta) = (vec![0.0; m], vec![0.0; m]);
+        for (i, spec) in self.model.cables().iter().enumerate() {
+            let lever = rotation * spec.attachment;
+            let g = CableGeometry::new(lever + position, lever, &spec.anchor);
+            let f = (1.0 - s) * a.ends[i].forces_at(g.span, g.height) + s * b.ends[i].forces_at(g.span, g.height);
+            let vb = f.y + spec.cable.w * lengths[i];
+            tp[i] = (f.x * f.x + f.y * f.y).sqrt();
+            ta[i] = (f.x * f.x + vb * vb).sqrt();
+        }
+        // V(xi) = V_e - statics_e . d + d^T K_e d / 2 about either end e,
+        // d the displacement from e: the turn from the end's attitude
+        // exp(turn) R_n is log(exp(theta) exp(-turn)) = theta - turn -
+        // theta x turn / 2 to third order (Baker-Campbell-Hausdorff).
+        let expand = |e: &Linear, turn: Vector3<f64>| {
+            let dx = position - e.position;
+            let d = Vector6::new(dx.x, dx.y, dx.z, turn.x, turn.y, turn.z);
+            e.potential - e.statics.dot(&d) + 0.5 * d.dot(&(e.stiffness * d))
+        };
+        let back = theta - step.turn - 0.5 * theta.cross(&step.turn);
+        let potential = (1.0 - s) * expand(a, theta) + s * expand(b, back);
+        let vv = Vector3::new(vel[0], vel[1], vel[2]);
+        let j = rotation * self.inertia * rotation.transpose();
+        let kinetic = 0.5 * (self.model.mass() * vv.norm_squared() + omega.dot(&(j * omega)));
+        let angles = euler_angles(&rotation);
+        Ok(Sample {
+            t: tau,
+            pose: [position.x, position.y, position.z, angles[0], angles[1], angles[2]],
+            velocity: std::array::from_fn(|i| vel[i]),
+            tension_platform: tp,
+            tension_anchor: ta,
+            energy: kinetic + potential,
+        })
+    }
+}
