@@ -25,6 +25,13 @@
 //! bends or jumps (after a jump the next step starts from the acceleration
 //! under the new command); the states between come from the same quintic.
 //!
+//! For the quasi-static models, [`Integrator::Trigonometric`] instead
+//! integrates the platform's oscillators at each step's stiffness exactly
+//! and the rest of the force as a quadratic in time (the submodule
+//! `trigonometric`): explicit, three evaluations of the cables a step, not
+//! symmetric (its energy drifts with the tolerance), and several times
+//! faster at the accuracy of a ring-down's comparison.
+//!
 //! Winches: a cable's unstrained free length follows its commanded length
 //! (linear over each interval), shared equally by its segments, so a smooth
 //! pay-out gives a smooth tension (no end segment grows alone); the nodes'
@@ -450,22 +457,18 @@ impl Simulation {
                     (self.lengths, self.wrench) = at(t_next);
                     self.steps += 1;
                     taken += 1;
-                    // The error estimate's order in h.
-                    let order = if trig { 4 } else { 5 };
                     // The next step grows only as far as both this step's
                     // error and the last one's, scaled to this size, allow:
                     // an oscillation's error estimate passes near zero, and
                     // a step grown on that alone is rejected.
                     let judged = match self.last_error {
-                        Some((h0, e0)) => err.max(e0 * (h / h0).powi(order)),
+                        Some((h0, e0)) => err.max(e0 * (h / h0).powi(5)),
                         None => err,
                     };
                     self.last_error = Some((h, err));
-                    let grow = if judged > 0.0 {
-                        0.9 * judged.powf(-1.0 / f64::from(order))
-                    } else {
-                        2.0
-                    };
+                    // Both integrators' estimates grow as h^5 (the
+                    // trigonometric one's so measured on FAST's ring-downs).
+                    let grow = if judged > 0.0 { 0.9 * judged.powf(-0.2) } else { 2.0 };
                     if let Tried::Trig(step) = tried {
                         // The end was evaluated and linearised at this
                         // command: its energy is the state's.
@@ -488,8 +491,7 @@ impl Simulation {
                 }
                 Ok((.., err)) => {
                     self.rejected += 1;
-                    let order = if trig { 4.0 } else { 5.0 };
-                    self.h = h * (0.9 * err.powf(-1.0 / order)).clamp(0.1, 0.5);
+                    self.h = h * (0.9 * err.powf(-0.2)).clamp(0.1, 0.5);
                     if self.h < 1e-12 {
                         return Err(CableError::NotConverged {
                             iterations: u32::try_from(taken).unwrap_or(u32::MAX),
