@@ -14,8 +14,9 @@ integrator at its default tolerances (rtol 1e-4, atol 1e-7) and at rtol
 Prints, per N, the median wall time of each over ``--repeats`` runs, their
 ratio, each one's speed against real time, and how far apart the two
 platform paths end up (the largest difference over the run relative to the
-motion); then the same ring-down on quasi-static catenary cables, against
-a run of its own at rtol 1e-10. Also the modes at 40 segments (12 of them) of one pose and of 10^4
+motion); then the same ring-down on quasi-static catenary cables, with the
+implicit and the trigonometric integrators side by side, against a run at
+rtol 1e-10. Also the modes at 40 segments (12 of them) of one pose and of 10^4
 poses, and the quasi-static modes of those poses.
 """
 
@@ -36,6 +37,15 @@ from dynamics_reference import moordyn_ringdown  # the tests' MoorDyn harness
 #: (rtol, atol): the defaults, and the loosest of the guide's table that stays
 #: within the MoorDyn comparison's 2%.
 TOLERANCES = ((1e-4, 1e-7), (1e-3, 1e-6))
+
+#: The quasi-static ring-downs, one after the other: the implicit integrator's
+#: default first (the others' speed is quoted against it), then the
+#: trigonometric integrator at its default and at 2e-2.
+QUASI_STATIC: tuple[tuple[str, dict[str, object]], ...] = (
+    ("implicit, default (rtol 1e-4)", {}),
+    ("trigonometric, default (rtol 1e-2)", {"integrator": "trigonometric"}),
+    ("trigonometric, rtol 2e-2", {"integrator": "trigonometric", "rtol": 2e-2, "atol": 2e-5}),
+)
 
 
 def _median(f, repeats: int) -> tuple[float, object]:
@@ -106,17 +116,22 @@ def main() -> None:
                 f"{100 * gap[0]:.2f}% (x), {100 * gap[1]:.2f}% (z) of the motion"
             )
     held = np.tile(lengths, (len(t), 1))
-    quasi_s, quasi = _median(
-        lambda: robot.simulate(t, held, "catenary", initial=pose + kick), args.repeats
-    )
     exact = robot.simulate(t, held, "catenary", initial=pose + kick, rtol=1e-10, atol=1e-13)
     motion = np.ptp(exact.poses[:, [0, 2]], axis=0)
-    off = np.max(np.abs(quasi.poses[:, [0, 2]] - exact.poses[:, [0, 2]]), axis=0) / motion
-    print(
-        f"  quasi-static catenary cables: {quasi_s * 1e3:.2f} ms ({args.duration / quasi_s:,.0f}x real time, "
-        f"{quasi.steps} steps); off a run at rtol 1e-10 by {100 * off[0]:.2f}% (x), "
-        f"{100 * off[1]:.2f}% (z) of the motion"
-    )
+    print("  quasi-static catenary cables, against a run at rtol 1e-10:")
+    times = {}
+    for name, kw in QUASI_STATIC:
+        quasi_s, quasi = _median(
+            lambda kw=kw: robot.simulate(t, held, "catenary", initial=pose + kick, **kw),
+            args.repeats,
+        )
+        times[name] = quasi_s
+        off = np.max(np.abs(quasi.poses[:, [0, 2]] - exact.poses[:, [0, 2]]), axis=0) / motion
+        print(
+            f"    {name:34s} {quasi_s * 1e3:6.2f} ms ({args.duration / quasi_s:6,.0f}x real time, "
+            f"{quasi.steps:3d} steps); off by {100 * off[0]:.2f}% (x), {100 * off[1]:.2f}% (z) "
+            f"of the motion; {times[QUASI_STATIC[0][0]] / quasi_s:4.2f}x the implicit default"
+        )
     one, _ = _median(lambda: robot.modes(pose, segments=40, n=12), 20)
     print(f"modes, 40 segments, 12 modes, one pose: {one * 1e3:.2f} ms")
     rng = np.random.default_rng(0)

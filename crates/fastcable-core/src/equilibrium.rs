@@ -80,15 +80,17 @@ pub(crate) fn evaluate_at(
     Ok(())
 }
 
-/// Every cable's force and energy, into `out`: as [`evaluate_at`] with the
-/// platform at `position` with `rotation`, but without the stiffness where
-/// a cable hangs free (the states a simulation records need none). Each
-/// such catenary is solved alone: its `jacobian` is NaN and its `gain` the
-/// warm start's (zero without one). Cables over pulleys are evaluated in
-/// full. The catenary model only.
+/// Every cable's force and (with `energy`) energy, into `out`: as
+/// [`evaluate_at`] with the platform at `position` with `rotation`, but
+/// without the stiffness where a cable hangs free (the states a simulation
+/// records need none). Each such catenary is solved alone: its `jacobian`
+/// is NaN, its `gain` the warm start's (zero without one) and, without
+/// `energy`, its energy zero. Cables over pulleys are evaluated in full.
+/// The catenary model only.
 ///
 /// # Errors
 /// As [`evaluate_at`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn forces_at(
     model: &Manipulator,
     lengths: &[f64],
@@ -96,6 +98,7 @@ pub(crate) fn forces_at(
     rotation: &Matrix3<f64>,
     warm: &[Option<WarmStart>],
     opts: &KinematicsOptions,
+    energy: bool,
     out: &mut PoseEval,
 ) -> Result<()> {
     out.geometry.clear();
@@ -121,7 +124,11 @@ pub(crate) fn forces_at(
                 ends: f,
                 gain: warm.map_or_else(nalgebra::Matrix2::zeros, |w| w.gain),
                 tension: catenary::norm2(f.horizontal, f.vertical_a),
-                energy: catenary::potential(f, lengths[i], g.span, g.height, spec.cable),
+                energy: if energy {
+                    catenary::potential(f, lengths[i], g.span, g.height, spec.cable)
+                } else {
+                    0.0
+                },
                 iterations: sol.iterations,
             }
         };

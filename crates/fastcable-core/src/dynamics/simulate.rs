@@ -44,7 +44,6 @@ use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use super::arrow::{Arrow, Factor};
 use super::lumped::{Linearised, Lumped};
 use super::{inertia_of, lumped_start, ModeModel};
-use crate::catenary::end_tensions;
 use crate::data::Data;
 use crate::equilibrium::{evaluate_at, forces_at, validate_lengths, wrench_jacobian};
 use crate::error::{CableError, Result};
@@ -472,7 +471,7 @@ impl Simulation {
                     if let Tried::Trig(step) = tried {
                         // The end was evaluated and linearised at this
                         // command: its energy is the state's.
-                        self.trig = Some(step.end);
+                        self.trig = step.end;
                         let (body, vel) = (self.body.clone(), self.vel.clone());
                         self.energy = self.total_energy(&body, &vel);
                         self.h = h * grow.clamp(0.2, 2.0);
@@ -489,8 +488,11 @@ impl Simulation {
                     }
                     self.check_limits();
                 }
-                Ok((.., err)) => {
+                Ok((tried, _, err)) => {
                     self.rejected += 1;
+                    if let Tried::Trig(step) = tried {
+                        self.trig = Some(step.start);
+                    }
                     self.h = h * (0.9 * err.powf(-0.2)).clamp(0.1, 0.5);
                     if self.h < 1e-12 {
                         return Err(CableError::NotConverged {
@@ -585,6 +587,7 @@ impl Simulation {
                     rotation,
                     &warm,
                     &self.opts.kinematics,
+                    true,
                     &mut self.data.eval,
                 );
                 self.data.warm = warm;
@@ -1013,9 +1016,10 @@ impl Simulation {
             } else {
                 lengths[i]
             };
-            let t = end_tensions(cf.ends, free, spec.cable);
-            tp[i] = t.tension_a;
-            ta[i] = t.tension_b;
+            // T = |(H, V)| at either end (no angles: they cost two atan2).
+            let (h, va) = (cf.ends.horizontal, cf.ends.vertical_a);
+            tp[i] = crate::catenary::norm2(h, va);
+            ta[i] = crate::catenary::norm2(h, va + spec.cable.w * free);
         }
     }
 

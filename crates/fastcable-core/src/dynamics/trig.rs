@@ -105,23 +105,31 @@ impl Oscillators {
             what: "the mass matrix",
         })?;
         let l = chol.l();
-        let l_inv = l.try_inverse().ok_or(CableError::Singular {
+        // L^-1 K L^-T, from two triangular solves.
+        let k = 0.5 * (stiffness + stiffness.transpose());
+        let half = l.solve_lower_triangular(&k).ok_or(CableError::Singular {
             what: "the mass matrix",
         })?;
-        let k = 0.5 * (stiffness + stiffness.transpose());
-        let a = l_inv * k * l_inv.transpose();
+        let a = l
+            .solve_lower_triangular(&half.transpose())
+            .ok_or(CableError::Singular {
+                what: "the mass matrix",
+            })?;
         let a = 0.5 * (a + a.transpose());
         let eig = a.symmetric_eigen();
-        if !eig.eigenvalues.iter().all(|v| v.is_finite()) {
+        let (lambda, u) = (eig.eigenvalues, eig.eigenvectors);
+        if !lambda.iter().all(|v| v.is_finite()) {
             return Err(CableError::Singular {
                 what: "the platform's stiffness",
             });
         }
-        let u = eig.eigenvectors;
+        let from_modal = l.transpose().solve_upper_triangular(&u).ok_or(CableError::Singular {
+            what: "the mass matrix",
+        })?;
         Ok(Self {
-            lambda: eig.eigenvalues,
+            lambda,
             to_modal: u.transpose() * l.transpose(),
-            from_modal: l_inv.transpose() * u,
+            from_modal,
         })
     }
 

@@ -31,7 +31,7 @@ use nalgebra::{Matrix2, Matrix3, Matrix6, Rotation3, Vector2, Vector3, Vector6};
 
 use super::super::trig::{rotation_jacobian, Oscillators};
 use super::{mass_solve, Body, Sample, Simulation, State};
-use crate::catenary::EndForces;
+use crate::catenary::{norm2, EndForces};
 use crate::equilibrium::{evaluate_at, forces_at};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
@@ -82,8 +82,9 @@ pub(super) struct TrigStep {
     force: [Vector6<f64>; 3],
     /// The rotation vector at the end, about the start's attitude.
     turn: Vector3<f64>,
-    start: Linear,
-    pub(super) end: Linear,
+    /// The linearisations at its start and (where it was taken) its end.
+    pub(super) start: Linear,
+    pub(super) end: Option<Linear>,
 }
 
 impl Simulation {
@@ -109,9 +110,10 @@ impl Simulation {
         let mut acc: Vec<f64> = r.iter().map(|x| -x).collect();
         mass_solve(&self.lin.arrow, &mut acc)?;
         let (k, m) = self.lin.arrow.hub.ok_or(CableError::Singular { what: "no platform" })?;
+        let osc = Oscillators::new(&k, &m)?;
         let ev = &self.data.eval;
         let linear = Linear {
-            osc: Oscillators::new(&k, &m)?,
+            osc,
             stiffness: 0.5 * (k + k.transpose()),
             statics: ev.statics,
             potential: ev.energy,
@@ -157,6 +159,7 @@ impl Simulation {
                 &rotation,
                 &warm,
                 &self.opts.kinematics,
+                false,
                 &mut self.data.eval,
             ),
             CableModel::Line => {
@@ -215,14 +218,14 @@ impl Simulation {
                 what: "the trigonometric integrator needs quasi-static cables",
             });
         };
-        let start = match &self.trig {
-            Some(l) => l.clone(),
+        // Taken: a step tried and rejected hands it back (`TrigStep::start`).
+        let start = match self.trig.take() {
+            Some(l) => l,
             None => {
                 let (l, w) = at(t0);
                 let (body, vel) = (self.body.clone(), self.vel.clone());
                 let (lin, acc) = self.linearise(&body, &vel, &l, &w)?;
                 self.acc = acc;
-                self.trig = Some(lin.clone());
                 lin
             }
         };
@@ -253,8 +256,8 @@ impl Simulation {
                 v0,
                 force: [g0, zero, zero],
                 turn: Vector3::zeros(),
-                end: start.clone(),
                 start,
+                end: None,
             };
             return Ok((step, state, f64::INFINITY));
         };
@@ -303,8 +306,8 @@ impl Simulation {
                 v0,
                 force,
                 turn: theta,
-                end: start.clone(),
                 start,
+                end: None,
             };
             return Ok((step, state, err));
         }
@@ -320,7 +323,7 @@ impl Simulation {
                 force,
                 turn: theta,
                 start,
-                end,
+                end: Some(end),
             },
             state,
             err,
@@ -340,7 +343,8 @@ impl Simulation {
                 what: "the trigonometric integrator needs quasi-static cables",
             });
         };
-        let (a, b) = (&step.start, &step.end);
+        let a = &step.start;
+        let b = step.end.as_ref().unwrap_or(a);
         let t = (tau - step.t0).clamp(0.0, step.h);
         let s = t / step.h;
         let (y, v) = a.osc.flow(&Vector6::zeros(), &step.v0, &step.force, t);
@@ -374,8 +378,8 @@ impl Simulation {
             let g = CableGeometry::new(lever + position, lever, &spec.anchor);
             let f = (1.0 - s) * a.ends[i].forces_at(g.span, g.height) + s * b.ends[i].forces_at(g.span, g.height);
             let vb = f.y + spec.cable.w * lengths[i];
-            tp[i] = (f.x * f.x + f.y * f.y).sqrt();
-            ta[i] = (f.x * f.x + vb * vb).sqrt();
+            tp[i] = norm2(f.x, f.y);
+            ta[i] = norm2(f.x, vb);
         }
         // V(xi) = V_e - statics_e . d + d^T K_e d / 2 about either end e,
         // d the displacement from e: the turn from the end's attitude
