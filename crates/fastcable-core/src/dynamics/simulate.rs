@@ -1027,9 +1027,15 @@ impl Simulation {
         if self.violation.is_some() {
             return;
         }
-        let s = self.sample();
+        // The tensions alone (a sample's pose and energy are not needed).
+        let m = self.model.n_cables();
+        let (mut tp, mut ta) = (vec![0.0; m], vec![0.0; m]);
+        match &self.body {
+            Body::Lumped(s) => s.end_tensions(&mut tp, &mut ta),
+            Body::QuasiStatic { kind, .. } => self.quasi_tensions(*kind, &self.lengths, &mut tp, &mut ta),
+        }
         for (i, spec) in self.model.cables().iter().enumerate() {
-            for t in [s.tension_platform[i], s.tension_anchor[i]] {
+            for t in [tp[i], ta[i]] {
                 if t < spec.tension_min || t > spec.tension_max {
                     self.violation = Some((self.t, i, t));
                     return;

@@ -134,7 +134,7 @@ impl Oscillators {
     }
 
     /// The modal state at `t` from `y0`, `v0` at 0 under the modal force
-    /// sum_k `c[k]` t^k: (y, y').
+    /// sum_k `c[k]` t^k (up to t^2): (y, y').
     #[must_use]
     pub(crate) fn flow(
         &self,
@@ -143,19 +143,34 @@ impl Oscillators {
         c: &[Vector6<f64>],
         t: f64,
     ) -> (Vector6<f64>, Vector6<f64>) {
+        self.flow_with(&self.psi_at(t), y0, v0, c, t)
+    }
+
+    /// Each mode's psi_0 ..= psi_4 at lambda t^2.
+    #[must_use]
+    pub(crate) fn psi_at(&self, t: f64) -> [[f64; 5]; 6] {
+        std::array::from_fn(|i| psi(self.lambda[i] * t * t))
+    }
+
+    /// [`Self::flow`] with each mode's psi at t given (from [`Self::psi_at`]).
+    #[must_use]
+    pub(crate) fn flow_with(
+        &self,
+        psis: &[[f64; 5]; 6],
+        y0: &Vector6<f64>,
+        v0: &Vector6<f64>,
+        c: &[Vector6<f64>],
+        t: f64,
+    ) -> (Vector6<f64>, Vector6<f64>) {
         let mut y = Vector6::zeros();
         let mut v = Vector6::zeros();
-        for i in 0..6 {
+        for (i, p) in psis.iter().enumerate() {
             let lam = self.lambda[i];
-            let p = psi(lam * t * t);
             y[i] = p[0] * y0[i] + t * p[1] * v0[i];
             v[i] = -lam * t * p[1] * y0[i] + p[0] * v0[i];
             let mut tk = 1.0; // t^k
             let mut fact = 1.0; // k!
-            for (k, ck) in c.iter().enumerate() {
-                if k > 2 {
-                    break;
-                }
+            for (k, ck) in c.iter().take(3).enumerate() {
                 y[i] += fact * tk * t * t * p[k + 2] * ck[i];
                 v[i] += fact * tk * t * p[k + 1] * ck[i];
                 tk *= t;

@@ -234,8 +234,9 @@ impl Simulation {
         let g0 = osc.to_modal * Vector6::from_column_slice(&self.acc[..6]);
         let zero = Vector6::zeros();
         // The modal force at t from the state of the flow under `force`.
-        let sample = |sim: &mut Self, force: &[Vector6<f64>], t: f64| -> Result<Vector6<f64>> {
-            let (y, v) = osc.flow(&zero, &v0, force, t);
+        let (at_half, at_h) = (osc.psi_at(0.5 * h), osc.psi_at(h));
+        let sample = |sim: &mut Self, force: &[Vector6<f64>], t: f64, psis: &[[f64; 5]; 6]| -> Result<Vector6<f64>> {
+            let (y, v) = osc.flow_with(psis, &zero, &v0, force, t);
             let (l, w) = at(t0 + t);
             let a = sim.stage(kind, &start, &(osc.from_modal * y), &(osc.from_modal * v), &l, &w)?;
             sim.iterations += 1;
@@ -244,7 +245,7 @@ impl Simulation {
         let held = [g0];
         // A trial state the cables cannot take (far off, where a step too
         // long has thrown it) is a step to retry shorter.
-        let (Ok(g_half), Ok(g_one)) = (sample(self, &held, 0.5 * h), sample(self, &held, h)) else {
+        let (Ok(g_half), Ok(g_one)) = (sample(self, &held, 0.5 * h, &at_half), sample(self, &held, h, &at_h)) else {
             let state = State {
                 body: self.body.clone(),
                 vel: self.vel.clone(),
@@ -264,13 +265,12 @@ impl Simulation {
         let c1 = (-3.0 * g0 + 4.0 * g_half - g_one) / h;
         let c2 = 2.0 * (g0 - 2.0 * g_half + g_one) / (h * h);
         let force = [g0, c1, c2];
-        let (y, v) = osc.flow(&zero, &v0, &force, h);
+        let (y, v) = osc.flow_with(&at_h, &zero, &v0, &force, h);
         let (xi, rate) = (osc.from_modal * y, osc.from_modal * v);
         // What the chord through g(0) and g(h) misses: c2 t (t - h),
         // integrated exactly.
         let mut miss = Vector6::zeros();
-        for i in 0..6 {
-            let p = super::super::trig::psi(osc.lambda[i] * h * h);
+        for (i, p) in at_h.iter().enumerate() {
             miss[i] = c2[i] * h.powi(4) * (2.0 * p[4] - p[3]);
         }
         let miss = osc.from_modal * miss;
@@ -312,8 +312,26 @@ impl Simulation {
             return Ok((step, state, err));
         }
         let (l, w) = at(t0 + h);
-        let (end, acc) = self.linearise(&body, &vel, &l, &w)?;
+        let linearised = self.linearise(&body, &vel, &l, &w);
         self.iterations += 1;
+        let Ok((end, acc)) = linearised else {
+            // As a trial state's: an end the cables cannot take.
+            let state = State {
+                body,
+                vel,
+                acc: vec![0.0; 6],
+            };
+            let step = TrigStep {
+                t0,
+                h,
+                v0,
+                force,
+                turn: theta,
+                start,
+                end: None,
+            };
+            return Ok((step, state, f64::INFINITY));
+        };
         let state = State { body, vel, acc };
         Ok((
             TrigStep {
