@@ -467,7 +467,8 @@ def simulate(
     motion across its cable. The stiff axial waves of the cables bound
     neither the step nor the energy (the energy of an undamped system stays
     bounded, without drift). The steps need not stop at the times of ``t``:
-    the states there come from a quintic through the ends of their step.
+    the states there come from a quintic through the ends of their step
+    (from its own flow for the trigonometric integrator below).
     Axial damping is each cable's ``damping_n_s``.
 
     For the quasi-static cables, ``integrator="trigonometric"`` is the
@@ -479,10 +480,10 @@ def simulate(
     that quadratic (relative to the larger of the step's displacement and
     its velocity times the step). It is not symmetric: without damping its
     energy drifts with the tolerance (at its default rtol 1e-2, the FAST 40 m
-    ring-down from a 1 cm kick keeps its total energy to 3e-4 over 600 s
-    but loses most of the motion's), where the implicit integrator keeps
-    it. Between steps its tensions and energy come from expansions about
-    both ends of the step.
+    platform kicked 1 cm keeps 21% of the kick's energy after 600 s, at
+    rtol 1e-3 93%, where the implicit integrator keeps 99%). Between steps
+    its states are the step's own flow, and the cables' forces there come
+    from expansions about both ends of the step.
 
     Parameters
     ----------

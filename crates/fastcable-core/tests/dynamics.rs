@@ -203,3 +203,50 @@ fn simulation_keeps_the_energy_without_damping() {
     sim.advance(3.0, &l, &[0.0; 6]).unwrap();
     assert!(sim.sample().energy < e0 - 1e-3);
 }
+
+/// The trigonometric integrator follows a tight implicit run of the same
+/// kicked quasi-static robot, in fewer steps, and is refused for lumped
+/// cables.
+#[test]
+fn the_trigonometric_integrator_follows_the_implicit_one() {
+    use fastcable_core::dynamics::{Integrator, SimOptions, Simulation};
+    let model = Manipulator::fast();
+    let q = [0.3, -0.2, 8.9, 0.01, 0.0, 0.0];
+    let l = lengths(&model, &q);
+    let kicked = [0.31, -0.2, 8.91, 0.01, 0.005, 0.0];
+    let which = ModeModel::QuasiStatic(CableModel::Catenary);
+    let trig = SimOptions {
+        integrator: Integrator::Trigonometric,
+        rtol: 1e-3,
+        atol: 1e-6,
+        max_step: 0.5,
+        ..SimOptions::default()
+    };
+    let tight = SimOptions {
+        rtol: 1e-10,
+        atol: 1e-13,
+        ..SimOptions::default()
+    };
+    let times: Vec<f64> = (1..=20).map(|i| f64::from(i) * 0.05).collect();
+    let table: Vec<f64> = times.iter().flat_map(|_| l.iter().copied()).collect();
+    let wrench = vec![[0.0; 6]; times.len()];
+    let path = |opts: &SimOptions| {
+        let mut sim = Simulation::new(&model, which, &kicked, &[0.0; 6], &l, 8, false, opts).unwrap();
+        let mut out = Vec::new();
+        sim.run(&times, &table, &wrench, |s| out.push(s.pose)).unwrap();
+        (out, sim.steps().0)
+    };
+    let ((ours, steps), (theirs, tight_steps)) = (path(&trig), path(&tight));
+    let worst = ours
+        .iter()
+        .zip(&theirs)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5, "{worst} m off a motion of about 1 cm");
+    assert!(steps * 10 < tight_steps, "{steps} against {tight_steps}");
+    let refused = Simulation::new(&model, ModeModel::Lumped, &kicked, &[0.0; 6], &l, 8, false, &trig);
+    assert!(matches!(
+        refused,
+        Err(CableError::InvalidInput { name: "integrator", .. })
+    ));
+}

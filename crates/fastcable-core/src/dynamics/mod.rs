@@ -23,7 +23,8 @@
 //! * `eigen`: the certified shift-invert block Lanczos;
 //! * `lumped`: the lumped model's energy, gradient and Hessian, its statics;
 //! * `modes`, `cable`: the robot's modes and one cable's;
-//! * `simulate`: the implicit integration in time.
+//! * `simulate`: the integration in time (implicit; for the quasi-static
+//!   models also trigonometric, on the kernel `trig`).
 
 mod arrow;
 mod cable;

@@ -23,7 +23,8 @@
 //! stably but not resolved, is left out). Rotations advance on the group,
 //! R_{n+1} = exp([dtheta]x) R_n. The steps stop only where the command
 //! bends or jumps (after a jump the next step starts from the acceleration
-//! under the new command); the states between come from the same quintic.
+//! under the new command); the states between come from the same quintic
+//! (for the trigonometric integrator below, from its own flow).
 //!
 //! For the quasi-static models, [`Integrator::Trigonometric`] instead
 //! integrates the platform's oscillators at each step's stiffness exactly
@@ -102,9 +103,9 @@ pub enum Integrator {
     Implicit,
     /// The platform's oscillators at each step's start integrated exactly
     /// and the rest as a quadratic force in time (see the module
-    /// `trigonometric`): explicit, for the quasi-static models only; steps
-    /// much longer than the platform's periods where the force is near
-    /// linear.
+    /// `trigonometric`): explicit, for the quasi-static models only; its
+    /// steps follow how far the force departs from linear, not the
+    /// platform's periods; its energy drifts with the tolerance.
     Trigonometric,
 }
 
@@ -193,7 +194,7 @@ pub struct Simulation {
     /// Newton's contraction at the last substep, as eta = rate / (1 - rate).
     contraction: f64,
     /// The trigonometric integrator's linearisation at the current state.
-    trig: Option<trigonometric::Linear>,
+    trig: Option<super::trig::Linear>,
 }
 
 impl Simulation {
@@ -353,9 +354,11 @@ impl Simulation {
     /// each time.
     ///
     /// The steps stop only where the command bends (its rate changes) or
-    /// jumps (two rows at one time); the states at the other times are the
-    /// quintic through the x, v and a at both ends of their step, which
-    /// agrees with the steps' own fourth-order accuracy.
+    /// jumps (two rows at one time); the states at the other times are,
+    /// for the implicit integrator, the quintic through the x, v and a at
+    /// both ends of their step, which agrees with the steps' own
+    /// fourth-order accuracy, and for the trigonometric one its step's own
+    /// flow there.
     ///
     /// # Errors
     /// Input validation; [`CableError::NotConverged`] where a step cannot
@@ -465,8 +468,10 @@ impl Simulation {
                         None => err,
                     };
                     self.last_error = Some((h, err));
-                    // Both integrators' estimates grow as h^5 (the
-                    // trigonometric one's so measured on FAST's ring-downs).
+                    // Both integrators' estimates taken to grow as h^5:
+                    // the composition's by its order; the trigonometric
+                    // one's (O(h^4) as h -> 0) so measured on FAST's
+                    // ring-downs, where fewer of its steps are rejected so.
                     let grow = if judged > 0.0 { 0.9 * judged.powf(-0.2) } else { 2.0 };
                     if let Tried::Trig(step) = tried {
                         // The end was evaluated and linearised at this
@@ -490,15 +495,19 @@ impl Simulation {
                 }
                 Ok((tried, _, err)) => {
                     self.rejected += 1;
+                    let mut failure = None;
                     if let Tried::Trig(step) = tried {
                         self.trig = Some(step.start);
+                        failure = step.failure;
                     }
                     self.h = h * (0.9 * err.powf(-0.2)).clamp(0.1, 0.5);
                     if self.h < 1e-12 {
-                        return Err(CableError::NotConverged {
+                        // A state the cables could not take, however short
+                        // the step: its own error, else the step's.
+                        return Err(failure.unwrap_or(CableError::NotConverged {
                             iterations: u32::try_from(taken).unwrap_or(u32::MAX),
                             residual: err,
-                        });
+                        }));
                     }
                 }
                 Err(CableError::NotConverged { .. } | CableError::Singular { .. }) => {
@@ -519,12 +528,14 @@ impl Simulation {
         // starts from).
         let (lengths, wrench) = at(t1);
         let jumped = lengths != self.lengths || wrench != self.wrench;
+        if jumped {
+            // The linearisation was of the command before the jump.
+            self.trig = None;
+        }
         (self.lengths, self.wrench) = (lengths, wrench);
         self.refresh()?;
         if jumped {
             self.accelerate()?;
-            // The linearisation was of the command before the jump.
-            self.trig = None;
         }
         for _ in next..times.len() {
             record(self.sample());
@@ -1156,7 +1167,7 @@ impl Command {
 enum Tried {
     /// The composition's start and its coordinates' displacement.
     Composite(Box<State>, Vec<f64>),
-    Trig(Box<trigonometric::TrigStep>),
+    Trig(Box<super::trig::TrigStep>),
 }
 
 /// A state of the integration: the body and its velocity and

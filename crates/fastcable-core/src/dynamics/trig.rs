@@ -17,12 +17,14 @@
 //! they are the hyperbolic functions, and at z = 0 the polynomials of a free
 //! mass: one formula for every sign of the stiffness.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix2, Matrix3, Matrix6, Vector2, Vector3, Vector6};
+
+use crate::catenary::EndForces;
 
 use crate::error::{CableError, Result};
 
-/// Below this |z| the series, above it the closed forms (which lose at
-/// most a digit and a half there, to the cancellation in psi_4).
+/// Below this |z| the series, above it the closed forms (which lose about
+/// two digits there, to the cancellation in psi_4).
 const SERIES: f64 = 0.5;
 
 /// Terms of the series: 0.5^9 / 18! < 1e-18.
@@ -116,7 +118,11 @@ impl Oscillators {
                 what: "the mass matrix",
             })?;
         let a = 0.5 * (a + a.transpose());
-        let eig = a.symmetric_eigen();
+        // A cap on the iterations: the unbounded solver can loop on some
+        // inputs (nalgebra issue 1025).
+        let eig = a.try_symmetric_eigen(f64::EPSILON, 1000).ok_or(CableError::Singular {
+            what: "the platform's stiffness",
+        })?;
         let (lambda, u) = (eig.eigenvalues, eig.eigenvectors);
         if !lambda.iter().all(|v| v.is_finite()) {
             return Err(CableError::Singular {
@@ -179,6 +185,53 @@ impl Oscillators {
         }
         (y, v)
     }
+}
+
+/// The platform linearised at one state (of the trigonometric integrator
+/// of [`super::Simulation`]): its oscillators, and what the states near it
+/// expand from.
+#[derive(Debug, Clone)]
+pub(crate) struct Linear {
+    pub(crate) osc: Oscillators,
+    pub(crate) position: Vector3<f64>,
+    pub(crate) rotation: Matrix3<f64>,
+    /// Each cable's static solution there.
+    pub(crate) ends: Vec<CableEnd>,
+}
+
+/// One static catenary's solution and its gain d(H, V_A)/d(span, height).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CableEnd {
+    pub(crate) span: f64,
+    pub(crate) height: f64,
+    pub(crate) forces: EndForces,
+    pub(crate) gain: Matrix2<f64>,
+}
+
+impl CableEnd {
+    /// (H, V_A) to first order at another span and height.
+    pub(crate) fn forces_at(&self, span: f64, height: f64) -> Vector2<f64> {
+        Vector2::new(self.forces.horizontal, self.forces.vertical_a)
+            + self.gain * Vector2::new(span - self.span, height - self.height)
+    }
+}
+
+/// A step of the trigonometric integrator taken or tried: what its states
+/// between need.
+#[derive(Debug, Clone)]
+pub(crate) struct TrigStep {
+    pub(crate) t0: f64,
+    pub(crate) h: f64,
+    /// The modal velocity at the start.
+    pub(crate) v0: Vector6<f64>,
+    /// The modal force's coefficients of 1, t and t^2.
+    pub(crate) force: [Vector6<f64>; 3],
+    /// The linearisations at its start and (where it was taken) its end.
+    pub(crate) start: Linear,
+    pub(crate) end: Option<Linear>,
+    /// Why a trial or end state could not be evaluated (the step is then
+    /// rejected; the error is the run's if the steps shrink to nothing).
+    pub(crate) failure: Option<CableError>,
 }
 
 /// The left Jacobian of the rotation vector, J(theta) = I + a [theta]x +

@@ -23,68 +23,48 @@
 //! velocities times h. The states between steps are the same flow at
 //! their time; the static catenaries' end forces there are each end's
 //! first-order expansion in the cable's span and height, blended linearly
-//! across the step (exact at both ends), and the potential energy each end's
-//! second-order expansion, blended alike. Cables over pulleys and the line
-//! model are evaluated there in full.
+//! across the step (exact at both ends) and taken one Newton step towards
+//! the cable's ends, so that the blend's error enters them squared, and the
+//! potential energy is the cables' at those forces, stationary in them.
+//! Cables over pulleys and the line model are evaluated there in full.
 
-use nalgebra::{Matrix2, Matrix3, Matrix6, Rotation3, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix2, Rotation3, Vector2, Vector3, Vector6};
 
-use super::super::trig::{rotation_jacobian, Oscillators};
+use super::super::trig::{rotation_jacobian, CableEnd, Linear, Oscillators, TrigStep};
 use super::{mass_solve, Body, Sample, Simulation, State};
-use crate::catenary::{norm2, EndForces};
+use crate::catenary::{self, norm2, potential as potential_energy, Cable, EndForces};
 use crate::equilibrium::{evaluate_at, forces_at};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::CableGeometry;
 use crate::pose::euler_angles;
 
-/// The platform linearised at one state: its oscillators, and what the
-/// states near it expand from.
-#[derive(Debug, Clone)]
-pub(super) struct Linear {
-    osc: Oscillators,
-    /// The symmetric part of the stiffness (twist basis).
-    stiffness: Matrix6<f64>,
-    /// The cables' and the weight's wrench there (N, N m).
-    statics: Vector6<f64>,
-    /// The potential energy there (J).
-    potential: f64,
-    position: Vector3<f64>,
-    rotation: Matrix3<f64>,
-    /// Each cable's static solution there.
-    ends: Vec<CableEnd>,
-}
-
-/// One static catenary's solution and its gain d(H, V_A)/d(span, height).
-#[derive(Debug, Clone, Copy)]
-struct CableEnd {
-    span: f64,
-    height: f64,
-    forces: EndForces,
-    gain: Matrix2<f64>,
-}
-
-impl CableEnd {
-    fn forces_at(&self, span: f64, height: f64) -> Vector2<f64> {
-        Vector2::new(self.forces.horizontal, self.forces.vertical_a)
-            + self.gain * Vector2::new(span - self.span, height - self.height)
+/// One Newton step of the catenary's end-point map from `f` towards the
+/// ends (`span`, `height`): the blend's error squared. `f` itself where the
+/// step would leave the map's domain (H < 0) or is not finite.
+fn newton_step(f: EndForces, span: f64, height: f64, l0: f64, cable: Cable) -> EndForces {
+    if f.horizontal.is_nan() || f.horizontal < 0.0 {
+        return f;
     }
-}
-
-/// A step taken: what its states between need.
-#[derive(Debug, Clone)]
-pub(super) struct TrigStep {
-    t0: f64,
-    h: f64,
-    /// The modal velocity at the start.
-    v0: Vector6<f64>,
-    /// The modal force's coefficients of 1, t and t^2.
-    force: [Vector6<f64>; 3],
-    /// The rotation vector at the end, about the start's attitude.
-    turn: Vector3<f64>,
-    /// The linearisations at its start and (where it was taken) its end.
-    pub(super) start: Linear,
-    pub(super) end: Option<Linear>,
+    let e = catenary::evaluate(f, l0, cable);
+    let c = Matrix2::new(
+        e.compliance[0][0],
+        e.compliance[0][1],
+        e.compliance[1][0],
+        e.compliance[1][1],
+    );
+    let Some(d) = c.lu().solve(&Vector2::new(span - e.span, height - e.height)) else {
+        return f;
+    };
+    let next = EndForces {
+        horizontal: f.horizontal + d.x,
+        vertical_a: f.vertical_a + d.y,
+    };
+    if next.horizontal >= 0.0 && next.vertical_a.is_finite() {
+        next
+    } else {
+        f
+    }
 }
 
 impl Simulation {
@@ -114,9 +94,6 @@ impl Simulation {
         let ev = &self.data.eval;
         let linear = Linear {
             osc,
-            stiffness: 0.5 * (k + k.transpose()),
-            statics: ev.statics,
-            potential: ev.energy,
             position,
             rotation,
             ends: ev
@@ -245,22 +222,26 @@ impl Simulation {
         let held = [g0];
         // A trial state the cables cannot take (far off, where a step too
         // long has thrown it) is a step to retry shorter.
-        let (Ok(g_half), Ok(g_one)) = (sample(self, &held, 0.5 * h, &at_half), sample(self, &held, h, &at_h)) else {
-            let state = State {
-                body: self.body.clone(),
-                vel: self.vel.clone(),
-                acc: self.acc.clone(),
-            };
-            let step = TrigStep {
-                t0,
-                h,
-                v0,
-                force: [g0, zero, zero],
-                turn: Vector3::zeros(),
-                start,
-                end: None,
-            };
-            return Ok((step, state, f64::INFINITY));
+        let staged = sample(self, &held, 0.5 * h, &at_half).and_then(|a| Ok((a, sample(self, &held, h, &at_h)?)));
+        let (g_half, g_one) = match staged {
+            Ok(g) => g,
+            Err(e) => {
+                let state = State {
+                    body: self.body.clone(),
+                    vel: self.vel.clone(),
+                    acc: self.acc.clone(),
+                };
+                let step = TrigStep {
+                    t0,
+                    h,
+                    v0,
+                    force: [g0, zero, zero],
+                    start,
+                    end: None,
+                    failure: Some(e),
+                };
+                return Ok((step, state, f64::INFINITY));
+            }
         };
         let c1 = (-3.0 * g0 + 4.0 * g_half - g_one) / h;
         let c2 = 2.0 * (g0 - 2.0 * g_half + g_one) / (h * h);
@@ -294,58 +275,48 @@ impl Simulation {
             rotation: Rotation3::new(theta).into_inner() * start.rotation,
         };
         let vel = vec![rate[0], rate[1], rate[2], omega.x, omega.y, omega.z];
+        let mut step = TrigStep {
+            t0,
+            h,
+            v0,
+            force,
+            start,
+            end: None,
+            failure: None,
+        };
         if err > 1.0 {
-            let state = State {
-                body,
-                vel,
-                acc: vec![0.0; 6],
-            };
-            let step = TrigStep {
-                t0,
-                h,
-                v0,
-                force,
-                turn: theta,
-                start,
-                end: None,
-            };
-            return Ok((step, state, err));
+            return Ok((
+                step,
+                State {
+                    body,
+                    vel,
+                    acc: vec![0.0; 6],
+                },
+                err,
+            ));
         }
         let (l, w) = at(t0 + h);
         let linearised = self.linearise(&body, &vel, &l, &w);
         self.iterations += 1;
-        let Ok((end, acc)) = linearised else {
-            // As a trial state's: an end the cables cannot take.
-            let state = State {
-                body,
-                vel,
-                acc: vec![0.0; 6],
-            };
-            let step = TrigStep {
-                t0,
-                h,
-                v0,
-                force,
-                turn: theta,
-                start,
-                end: None,
-            };
-            return Ok((step, state, f64::INFINITY));
-        };
-        let state = State { body, vel, acc };
-        Ok((
-            TrigStep {
-                t0,
-                h,
-                v0,
-                force,
-                turn: theta,
-                start,
-                end: Some(end),
-            },
-            state,
-            err,
-        ))
+        match linearised {
+            Ok((end, acc)) => {
+                step.end = Some(end);
+                Ok((step, State { body, vel, acc }, err))
+            }
+            Err(e) => {
+                // As a trial state's: an end the cables cannot take.
+                step.failure = Some(e);
+                Ok((
+                    step,
+                    State {
+                        body,
+                        vel,
+                        acc: vec![0.0; 6],
+                    },
+                    f64::INFINITY,
+                ))
+            }
+        }
     }
 
     /// The state at `tau` inside `step`: the step's flow there, and the
@@ -379,40 +350,44 @@ impl Simulation {
             position,
             rotation,
         };
+        let vv = Vector3::new(vel[0], vel[1], vel[2]);
+        let j = rotation * self.inertia * rotation.transpose();
+        let kinetic = 0.5 * (self.model.mass() * vv.norm_squared() + omega.dot(&(j * omega)));
         if kind != CableModel::Catenary || self.model.has_pulleys() {
-            // Evaluated in full, the end's evaluation kept for its samples.
-            let kept = self.data.eval.clone();
+            // Evaluated in full; the end's evaluation (and its mass) kept
+            // for the state after the step.
+            let (eval, lin) = (self.data.eval.clone(), self.lin.clone());
             let mut body = body;
             self.forces_at(&mut body, &lengths, &wrench, &vel)?;
-            let energy = self.total_energy(&body, &vel);
-            let sample = self.sample_of(tau, &body, &vel, &lengths, energy);
-            self.data.eval = kept;
+            let sample = self.sample_of(tau, &body, &vel, &lengths, kinetic + self.data.eval.energy);
+            (self.data.eval, self.lin) = (eval, lin);
             return Ok(sample);
         }
         let m = self.model.n_cables();
         let (mut tp, mut ta) = (vec![0.0; m], vec![0.0; m]);
+        // The potential at the blended forces: the cable's energy is
+        // stationary in its end forces at fixed ends, so their error enters
+        // it only squared.
+        let mut potential = self.model.weight() * position.z;
         for (i, spec) in self.model.cables().iter().enumerate() {
             let lever = rotation * spec.attachment;
             let g = CableGeometry::new(lever + position, lever, &spec.anchor);
             let f = (1.0 - s) * a.ends[i].forces_at(g.span, g.height) + s * b.ends[i].forces_at(g.span, g.height);
-            let vb = f.y + spec.cable.w * lengths[i];
-            tp[i] = norm2(f.x, f.y);
-            ta[i] = norm2(f.x, vb);
+            let forces = newton_step(
+                EndForces {
+                    horizontal: f.x,
+                    vertical_a: f.y,
+                },
+                g.span,
+                g.height,
+                lengths[i],
+                spec.cable,
+            );
+            let vb = forces.vertical_a + spec.cable.w * lengths[i];
+            tp[i] = norm2(forces.horizontal, forces.vertical_a);
+            ta[i] = norm2(forces.horizontal, vb);
+            potential += potential_energy(forces, lengths[i], g.span, g.height, spec.cable);
         }
-        // V(xi) = V_e - statics_e . d + d^T K_e d / 2 about either end e,
-        // d the displacement from e: the turn from the end's attitude
-        // exp(turn) R_n is log(exp(theta) exp(-turn)) = theta - turn -
-        // theta x turn / 2 to third order (Baker-Campbell-Hausdorff).
-        let expand = |e: &Linear, turn: Vector3<f64>| {
-            let dx = position - e.position;
-            let d = Vector6::new(dx.x, dx.y, dx.z, turn.x, turn.y, turn.z);
-            e.potential - e.statics.dot(&d) + 0.5 * d.dot(&(e.stiffness * d))
-        };
-        let back = theta - step.turn - 0.5 * theta.cross(&step.turn);
-        let potential = (1.0 - s) * expand(a, theta) + s * expand(b, back);
-        let vv = Vector3::new(vel[0], vel[1], vel[2]);
-        let j = rotation * self.inertia * rotation.transpose();
-        let kinetic = 0.5 * (self.model.mass() * vv.norm_squared() + omega.dot(&(j * omega)));
         let angles = euler_angles(&rotation);
         Ok(Sample {
             t: tau,
