@@ -590,21 +590,8 @@ impl Simulation {
             } => {
                 // A state recorded needs the cables' forces and energy, not
                 // their stiffness.
-                let warm = std::mem::take(&mut self.data.warm);
-                let evaluated = forces_at(
-                    &self.model,
-                    lengths,
-                    position,
-                    rotation,
-                    &warm,
-                    &self.opts.kinematics,
-                    true,
-                    &mut self.data.eval,
-                );
-                self.data.warm = warm;
-                evaluated?;
-                self.data.keep_warm(lengths);
-                Ok(())
+                let (position, rotation) = (*position, *rotation);
+                self.evaluate_cables(CableModel::Catenary, &position, &rotation, lengths, Evaluate::Energy)
             }
             Body::QuasiStatic { .. } => self
                 .residual(
@@ -894,23 +881,8 @@ impl Simulation {
                 position,
                 rotation,
             } => {
-                let angles = euler_angles(rotation);
-                let q = [position.x, position.y, position.z, angles[0], angles[1], angles[2]];
-                let warm = std::mem::take(&mut self.data.warm);
-                let evaluated = evaluate_at(
-                    &self.model,
-                    *kind,
-                    lengths,
-                    &q,
-                    &warm,
-                    &self.opts.kinematics,
-                    &mut self.data.eval,
-                );
-                self.data.warm = warm;
-                evaluated?;
-                if *kind == CableModel::Catenary {
-                    self.data.keep_warm(lengths);
-                }
+                self.evaluate_cables(*kind, position, rotation, lengths, Evaluate::Stiffness)?;
+                let q = self.data.eval.pose;
                 let ev = &self.data.eval;
                 let k_euler = -wrench_jacobian(ev);
                 let e_inv = euler_rate_matrix(&q).try_inverse().ok_or(CableError::Singular {
@@ -945,6 +917,51 @@ impl Simulation {
         for k in 0..3 {
             r[k] += gyro_f[k] - wrench[k];
             r[3 + k] += gyro_m[k] - wrench[3 + k];
+        }
+        Ok(())
+    }
+
+    /// Every static cable's force at the platform's `position` and
+    /// `rotation` under `lengths`, into `self.data.eval`, each solve started
+    /// from the last one's and its answer kept for the next; as much as
+    /// `what` asks (the line model's always in full).
+    fn evaluate_cables(
+        &mut self,
+        kind: CableModel,
+        position: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
+        lengths: &[f64],
+        what: Evaluate,
+    ) -> Result<()> {
+        let warm = std::mem::take(&mut self.data.warm);
+        let evaluated = if kind == CableModel::Catenary && what != Evaluate::Stiffness {
+            forces_at(
+                &self.model,
+                lengths,
+                position,
+                rotation,
+                &warm,
+                &self.opts.kinematics,
+                what == Evaluate::Energy,
+                &mut self.data.eval,
+            )
+        } else {
+            let a = euler_angles(rotation);
+            let q = [position.x, position.y, position.z, a[0], a[1], a[2]];
+            evaluate_at(
+                &self.model,
+                kind,
+                lengths,
+                &q,
+                &warm,
+                &self.opts.kinematics,
+                &mut self.data.eval,
+            )
+        };
+        self.data.warm = warm;
+        evaluated?;
+        if kind == CableModel::Catenary {
+            self.data.keep_warm(lengths);
         }
         Ok(())
     }
@@ -1161,6 +1178,17 @@ impl Command {
         let l = la.iter().zip(lb).map(|(a, b)| a + (b - a) * s).collect();
         (l, self.wrench[i - 1] + (self.wrench[i] - self.wrench[i - 1]) * s)
     }
+}
+
+/// How much of the static cables an evaluation takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Evaluate {
+    /// The forces alone.
+    Forces,
+    /// The forces and the energy.
+    Energy,
+    /// The forces, the energy and the stiffness.
+    Stiffness,
 }
 
 /// A step tried: what its states between need.

@@ -31,9 +31,8 @@
 use nalgebra::{Matrix2, Rotation3, Vector2, Vector3, Vector6};
 
 use super::super::trig::{rotation_jacobian, CableEnd, Linear, Oscillators, TrigStep};
-use super::{mass_solve, Body, Sample, Simulation, State};
+use super::{mass_solve, Body, Evaluate, Sample, Simulation, State};
 use crate::catenary::{self, norm2, potential as potential_energy, Cable, EndForces};
-use crate::equilibrium::{evaluate_at, forces_at};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::geometry::CableGeometry;
@@ -127,37 +126,7 @@ impl Simulation {
         let theta_dot = Vector3::new(rate[3], rate[4], rate[5]);
         let position = start.position + Vector3::new(xi[0], xi[1], xi[2]);
         let rotation = Rotation3::new(theta).into_inner() * start.rotation;
-        let warm = std::mem::take(&mut self.data.warm);
-        let evaluated = match kind {
-            CableModel::Catenary => forces_at(
-                &self.model,
-                lengths,
-                &position,
-                &rotation,
-                &warm,
-                &self.opts.kinematics,
-                false,
-                &mut self.data.eval,
-            ),
-            CableModel::Line => {
-                let a = euler_angles(&rotation);
-                let q = [position.x, position.y, position.z, a[0], a[1], a[2]];
-                evaluate_at(
-                    &self.model,
-                    kind,
-                    lengths,
-                    &q,
-                    &warm,
-                    &self.opts.kinematics,
-                    &mut self.data.eval,
-                )
-            }
-        };
-        self.data.warm = warm;
-        evaluated?;
-        if kind == CableModel::Catenary {
-            self.data.keep_warm(lengths);
-        }
+        self.evaluate_cables(kind, &position, &rotation, lengths, Evaluate::Forces)?;
         let w = self.data.eval.statics + wrench;
         let (jl, djr) = rotation_jacobian(&theta, &theta_dot);
         let omega = jl * theta_dot;
