@@ -46,7 +46,7 @@ from fastcable.config import (
     with_overrides,
     write_toml,
 )
-from fastcable.dynamics import Controller, ModeCable, Modes, Simulation
+from fastcable.dynamics import Controller, Integrator, ModeCable, Modes, Simulation
 from fastcable.dynamics import modes as robot_modes
 from fastcable.dynamics import simulate as robot_simulate
 
@@ -878,7 +878,7 @@ class Manipulator:
         max_step: float | None = None,
         payout: Literal["uniform", "end"] = "uniform",
         guess: npt.ArrayLike | None = None,
-        integrator: Literal["implicit", "trigonometric"] = "implicit",
+        integrator: Integrator = "implicit",
     ) -> Simulation:
         """The platform's motion in time, with winches and a wrench.
 
