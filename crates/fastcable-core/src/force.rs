@@ -113,7 +113,7 @@ pub fn cable_force(
             let ev = catenary::evaluate(f, l0, cable);
             let (jacobian, gain) = catenary_jacobian(g, f, &ev);
             Ok(CableForce {
-                energy: catenary::potential(f, l0, g.span, g.height, cable),
+                energy: catenary::potential_evaluated(f, l0, g.span, g.height, cable, &ev),
                 force: g.direction * f.horizontal + Vector3::z() * f.vertical_a,
                 jacobian,
                 gain,

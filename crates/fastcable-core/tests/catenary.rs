@@ -84,6 +84,20 @@ proptest! {
         assert_relative_eq!(b.vertical_a, -(a.vertical_a + FAST.w * l0), epsilon = 1e-7 * a.horizontal);
     }
 
+    /// The potential from the end-point map's evaluation equals the one
+    /// that takes its own logarithm, at any forces (V_A of either sign and
+    /// V changing sign along the cable) and any end points.
+    #[test]
+    fn evaluated_potential_is_the_potential(
+        hf in 1.0..2000.0f64, va in -800.0..650.0f64, l0 in 5.0..30.0f64, l in 5.0..25.0f64, h in -5.0..12.0f64,
+    ) {
+        let f = EndForces { horizontal: hf, vertical_a: va };
+        let direct = catenary::potential(f, l0, l, h, FAST);
+        let evaluated = catenary::potential_evaluated(f, l0, l, h, FAST, &evaluate(f, l0, FAST));
+        let scale = (hf + va.abs() + FAST.w * l0) * (l0 + l + h.abs());
+        prop_assert!((direct - evaluated).abs() <= 1e-13 * scale, "{direct} vs {evaluated}");
+    }
+
     /// A warm start from a nearby solution gives the same answer, to the
     /// solver's tolerance: both close the geometry within it, so their
     /// forces differ by at most the compliance's inverse applied to twice

@@ -2,7 +2,7 @@
 //! lowest point, the stretched length, the potential energy, the profile.
 
 use super::kernel::*;
-use super::{Cable, EndForces};
+use super::{Cable, EndForces, Evaluation};
 use crate::error::{CableError, Result};
 
 /// Height of the cable's lowest point relative to A (m, <= 0): where V
@@ -88,6 +88,29 @@ pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cabl
     // integral of T^2 = H^2 l0 + (V_B^3 - V_A^3) / (3 w)
     let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
     hf * span + va * height - (0.5 * t2 / ea + tension_integral(forces, l0, cable))
+}
+
+/// [`potential`] from the end-point map's evaluation `map` at `forces`
+/// ([`super::evaluate`]): its span is H l0 / EA + H (asinh(V_B/H) -
+/// asinh(V_A/H)) / w, so the tension integral needs no logarithm of its
+/// own. Equal to [`potential`] to rounding, at any forces.
+#[must_use]
+pub fn potential_evaluated(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cable, map: &Evaluation) -> f64 {
+    let Cable { ea, w } = cable;
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + w * l0;
+    let ta = norm2(hf, va);
+    let tb = norm2(hf, vb);
+    let vt = if va * vb > 0.0 {
+        l0 * (va + vb) * (hf * hf + va * va + vb * vb) / (vb * tb + va * ta)
+    } else {
+        (vb * tb - va * ta) / w
+    };
+    // H^2 (asinh(V_B/H) - asinh(V_A/H)) / w = H (L(H, V_A) - H l0 / EA)
+    let h2ax = hf * (map.span - hf * l0 / ea);
+    let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
+    hf * span + va * height - (0.5 * t2 / ea + 0.5 * (vt + h2ax))
 }
 
 /// The most points [`profile`] makes.

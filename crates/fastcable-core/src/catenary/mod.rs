@@ -36,7 +36,7 @@ mod kernel;
 mod solve;
 
 pub use derived::{
-    end_tensions, lowest_point_below_a, potential, profile, stretched_length, tension_range, EndTensions,
+    end_tensions, lowest_point_below_a, potential, potential_evaluated, profile, stretched_length, tension_range, EndTensions,
     MAX_PROFILE_POINTS,
 };
 pub(crate) use kernel::norm2;
