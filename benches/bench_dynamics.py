@@ -57,6 +57,57 @@ def _median(f, repeats: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
+def _python_loop(robot, t, law, start, integrator: str):
+    """The controller loop over the Simulator in Python, one call into Rust
+    per interval and one to set each command: the same zero-order hold as
+    ``robot.simulate`` with a callable, whose loop runs in Rust."""
+    first = law(t[0], start, np.zeros(6))
+    sim = fc._core.Simulator(
+        robot._core,
+        "catenary",
+        start,
+        np.zeros(6),
+        first,
+        segments=1,
+        settle=False,
+        **fc.dynamics._steps(None, None, None, integrator),
+        start=float(t[0]),
+        integrator=integrator,
+    )
+    zero = np.zeros((1, 6))
+    records = [sim.run(t[:1], first[None, :], zero)]
+    held = first
+    for k in range(1, len(t)):
+        records.append(sim.run(t[k : k + 1], held[None, :], zero))
+        held = law(t[k], records[-1].poses[0], records[-1].velocities[0])
+        sim.run(t[k : k + 1], held[None, :], zero)
+    return np.concatenate([r.poses for r in records])
+
+
+def _controller_in_the_loop(robot, t, lengths, start, repeats: int) -> None:
+    """The same ring-down under a controller called at every time of ``t``
+    (a proportional law on the platform's height), its loop in Rust against
+    the same loop written in Python."""
+    z0 = robot.home[2]
+
+    def law(ti: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return lengths + 0.05 * (q[2] - z0)
+
+    print(f"  a controller at {1 / (t[1] - t[0]):.0f} Hz, quasi-static catenary cables:")
+    for integrator in ("implicit", "trigonometric"):
+        ours_s, ours = _median(
+            lambda i=integrator: robot.simulate(t, law, "catenary", initial=start, integrator=i),
+            repeats,
+        )
+        loop_s, poses = _median(lambda i=integrator: _python_loop(robot, t, law, start, i), repeats)
+        same = np.max(np.abs(poses - ours.poses))
+        print(
+            f"    {integrator:13s} loop in Rust {ours_s * 1e3:6.2f} ms "
+            f"({t[-1] / ours_s:5,.0f}x real time, {ours.steps} steps), in Python "
+            f"{loop_s * 1e3:6.2f} ms: {loop_s / ours_s:4.2f}x faster; paths differ by {same:.1e} m"
+        )
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--segments", type=int, nargs="+", default=[10, 20, 40])
@@ -132,6 +183,7 @@ def main() -> None:
             f"{quasi.steps:3d} steps); off by {100 * off[0]:.2f}% (x), {100 * off[1]:.2f}% (z) "
             f"of the motion; {times[QUASI_STATIC[0][0]] / quasi_s:4.2f}x the implicit default"
         )
+    _controller_in_the_loop(robot, t, lengths, pose + kick, args.repeats)
     one, _ = _median(lambda: robot.modes(pose, segments=40, n=12), 20)
     print(f"modes, 40 segments, 12 modes, one pose: {one * 1e3:.2f} ms")
     rng = np.random.default_rng(0)

@@ -458,6 +458,43 @@ def test_a_controller_holding_the_lengths_holds_the_platform() -> None:
     np.testing.assert_allclose(sim.lengths, np.tile(lengths, (11, 1)))
 
 
+def test_a_controller_sees_each_recorded_state_and_its_errors_go_on() -> None:
+    # The controller is called at each time after the first with the state
+    # recorded there (its command held since the time before), and what it
+    # raises reaches the caller as it is; a wrong shape is refused by name.
+    robot = fc.fast_model()
+    pose = robot.home
+    lengths = robot.ik(pose).lengths
+    seen: list[tuple[float, np.ndarray, np.ndarray]] = []
+
+    def pay_out(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        seen.append((t, q.copy(), v.copy()))
+        return lengths + 1e-3 * t
+
+    t = np.linspace(0.0, 0.2, 21)
+    kick = pose + np.array([1e-3, 0, 0, 0, 0, 0])
+    sim = robot.simulate(t, pay_out, "catenary", initial=kick, integrator="trigonometric")
+    assert [s[0] for s in seen] == pytest.approx(list(t))
+    np.testing.assert_array_equal(np.array([s[1] for s in seen[1:]]), sim.poses[1:])
+    np.testing.assert_array_equal(np.array([s[2] for s in seen[1:]]), sim.velocities[1:])
+    np.testing.assert_allclose(sim.lengths, lengths + 1e-3 * t[:, None])
+    assert sim.poses[-1, 2] < pose[2] - 1e-4  # paid out, the platform sinks
+
+    class Stop(Exception):
+        pass
+
+    def fails(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if t > 0.1:
+            raise Stop(t)
+        return lengths
+
+    with pytest.raises(Stop):
+        robot.simulate(t, fails, "catenary", initial=kick)
+    with pytest.raises(ValueError, match="lengths") as bad:
+        robot.simulate(t, lambda ti, q, v: lengths if ti == 0 else lengths[:5], "catenary")
+    assert bad.value.argument == "lengths"  # type: ignore[attr-defined]
+
+
 def test_a_steady_wrench_moves_the_mean_pose_by_the_stiffness() -> None:
     robot = fc.fast_model()
     pose = robot.home

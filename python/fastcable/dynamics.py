@@ -596,15 +596,13 @@ def simulate(
         if n_t > 1:
             records.append(sim.run(times[1:], table[1:], wrenches[1:]))
         commanded = [table]
-    else:
-        held = first
-        for k in range(1, n_t):
-            records.append(sim.run(times[k : k + 1], held[None, :], wrenches[k : k + 1]))
-            state = records[-1]
-            held = command(times[k], state.poses[0], state.velocities[0])
-            commanded.append(held)
-            # The new command holds from t[k] on: an interval of no time sets it.
-            sim.run(times[k : k + 1], held[None, :], wrenches[k : k + 1])
+    elif n_t > 1:
+        # Each time reached under the last command, whose successor the
+        # controller gives there (the loop in Rust, the GIL held only while
+        # the controller runs).
+        controlled = sim.run_controlled(times[1:], wrenches[1:], command)
+        records.append(controlled)
+        commanded.append(controlled.lengths)
     violation = sim.violation
     return Simulation(
         t=np.concatenate([r.t for r in records]),

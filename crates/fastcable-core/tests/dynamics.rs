@@ -250,3 +250,82 @@ fn the_trigonometric_integrator_follows_the_implicit_one() {
         Err(CableError::InvalidInput { name: "integrator", .. })
     ));
 }
+
+#[test]
+fn a_controller_in_the_loop_holds_its_lengths_to_the_next_time() {
+    use fastcable_core::dynamics::{Integrator, Sample, SimOptions, Simulation};
+    let model = Manipulator::fast();
+    let home = *model.home();
+    let l = lengths(&model, &home);
+    let kicked = [home[0] + 1e-3, home[1], home[2] + 1e-3, 0.0, 0.0, 0.0];
+    let which = ModeModel::QuasiStatic(CableModel::Catenary);
+    let opts = SimOptions {
+        integrator: Integrator::Trigonometric,
+        rtol: 1e-3,
+        atol: 1e-6,
+        max_step: 0.5,
+        ..SimOptions::default()
+    };
+    let times: Vec<f64> = (1..=30).map(|i| f64::from(i) * 0.01).collect();
+    let wrench: Vec<[f64; 6]> = times.iter().map(|&t| [0.0, 0.0, -50.0 * t, 0.0, 0.0, 0.0]).collect();
+    // Pays cable 0 out 1 mm per 10 ms step from 0.1 s on.
+    let law = |s: &Sample| {
+        let mut out = l.clone();
+        out[0] += 1e-3 * ((s.t - 0.1) / 0.01).round().max(0.0);
+        out
+    };
+    let fresh = || Simulation::new(&model, which, &kicked, &[0.0; 6], &l, 8, false, &opts).unwrap();
+    let mut sim = fresh();
+    let mut ours: Vec<Sample> = Vec::new();
+    let commanded = sim
+        .run_controlled(&times, &wrench, |s| Ok::<_, CableError>(law(s)), |s| ours.push(s))
+        .unwrap();
+    // The same zero-order hold, step by step: each time reached under the
+    // last command, then the command set with no time passing.
+    let mut by_hand = fresh();
+    let mut theirs = Vec::new();
+    let mut held = l.clone();
+    for (&t, w) in times.iter().zip(&wrench) {
+        by_hand.run(&[t], &held, &[*w], |s| theirs.push(s)).unwrap();
+        held = law(theirs.last().unwrap());
+        by_hand.run(&[t], &held, &[*w], |_| {}).unwrap();
+    }
+    assert_eq!(ours, theirs);
+    assert_eq!(commanded.len(), times.len() * l.len());
+    assert!((commanded[commanded.len() - 6] - (l[0] + 0.02)).abs() < 1e-12);
+    // The paid-out cable's tension falls as its length grows.
+    assert!(ours[29].tension_platform[0] < ours[5].tension_platform[0] - 100.0);
+
+    // The controller's own failure ends the run as it is; a wrong number
+    // of lengths is refused by name.
+    #[derive(Debug, PartialEq)]
+    enum Failure {
+        Controller,
+        Run(CableError),
+    }
+    impl From<CableError> for Failure {
+        fn from(e: CableError) -> Self {
+            Self::Run(e)
+        }
+    }
+    let failed = fresh().run_controlled(
+        &times,
+        &wrench,
+        |s| {
+            if s.t > 0.05 {
+                Err(Failure::Controller)
+            } else {
+                Ok(l.clone())
+            }
+        },
+        |_| {},
+    );
+    assert_eq!(failed, Err(Failure::Controller));
+    let short = fresh().run_controlled(&times, &wrench, |_| Ok::<_, CableError>(vec![20.0; 5]), |_| {});
+    assert!(matches!(short, Err(CableError::InvalidInput { name: "lengths", .. })));
+    let unmatched = fresh().run_controlled(&times, &wrench[1..], |_| Ok::<_, CableError>(l.clone()), |_| {});
+    assert!(matches!(
+        unmatched,
+        Err(CableError::InvalidInput { name: "wrench", .. })
+    ));
+}

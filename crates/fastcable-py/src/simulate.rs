@@ -2,7 +2,7 @@
 //! run records, and independent runs in parallel.
 
 use fastcable_core::dynamics::{self, Integrator, Payout, Run, Sample, SimOptions, Simulation};
-use fastcable_core::Pose;
+use fastcable_core::{CableError, Pose};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -33,6 +33,15 @@ fn parse_integrator(name: &str) -> PyResult<Integrator> {
     }
 }
 
+/// The rows of a (k, 6) wrench table.
+fn wrench_rows(wrench: &PyReadonlyArray2<'_, f64>, k: usize) -> PyResult<Vec<[f64; 6]>> {
+    let w = wrench.as_array();
+    if w.shape() != [k, 6] {
+        return Err(PyValueError::new_err(format!("wrench must have shape ({k}, 6)")));
+    }
+    Ok((0..k).map(|i| std::array::from_fn(|j| w[[i, j]])).collect())
+}
+
 /// A running simulation (one thread at a time).
 #[pyclass(module = "fastcable._core", name = "Simulator")]
 pub(crate) struct Simulator {
@@ -49,6 +58,8 @@ pub(crate) struct SimRecord {
     tension_platform: Vec<f64>,
     tension_anchor: Vec<f64>,
     energy: Vec<f64>,
+    /// The lengths a controller gave at each time (empty for a table's run).
+    lengths: Vec<f64>,
     m: usize,
     /// A batch run's steps taken and rejected, and its first violation.
     steps: (u64, u64),
@@ -96,6 +107,25 @@ impl SimRecord {
     fn energy<'py>(&self, py: Python<'py>) -> Array1<'py> {
         PyArray1::from_slice(py, &self.energy)
     }
+    /// The lengths a controller gave at each time, (k, m); (0, m) for a
+    /// table's run.
+    #[getter]
+    fn lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        array_nd(py, self.lengths.clone(), &[self.lengths.len() / self.m.max(1), self.m])
+    }
+}
+
+/// A run under a controller fails in the run or in the controller (whose
+/// Python exception goes on unchanged).
+enum LoopError {
+    Run(CableError),
+    Controller(PyErr),
+}
+
+impl From<CableError> for LoopError {
+    fn from(e: CableError) -> Self {
+        Self::Run(e)
+    }
 }
 
 impl SimRecord {
@@ -107,6 +137,7 @@ impl SimRecord {
             tension_platform: Vec::with_capacity(m * k),
             tension_anchor: Vec::with_capacity(m * k),
             energy: Vec::with_capacity(k),
+            lengths: Vec::new(),
             m,
             steps: (0, 0),
             violation: None,
@@ -196,6 +227,44 @@ impl Simulator {
         let out = py.detach(|| inner.run(t, l, w, |s| record.push(&s)));
         out.map_err(|e| to_pyerr(py, &e, None))?;
         Ok(record)
+    }
+
+    /// Advances through `times` (k,) under `controller(t, pose, velocity)`,
+    /// called with the state reached at each time (pose (6,), velocity
+    /// (6,)) and returning the lengths (m,) that hold from then to the
+    /// next time; the wrench reaches row i of `wrench` (k, 6) at times[i].
+    /// The GIL is released except while the controller runs.
+    fn run_controlled(
+        &mut self,
+        py: Python<'_>,
+        times: PyReadonlyArray1<'_, f64>,
+        wrench: PyReadonlyArray2<'_, f64>,
+        controller: Py<PyAny>,
+    ) -> PyResult<SimRecord> {
+        let t = slice(&times, "t")?;
+        let w = wrench_rows(&wrench, t.len())?;
+        let m = self.m;
+        let inner = &mut self.inner;
+        let mut record = SimRecord::with_capacity(t.len(), m);
+        let call = |s: &Sample| -> Result<Vec<f64>, LoopError> {
+            Python::attach(|py| {
+                let pose = PyArray1::from_slice(py, &s.pose);
+                let velocity = PyArray1::from_slice(py, &s.velocity);
+                let out = controller.call1(py, (s.t, pose, velocity))?;
+                let lengths: PyReadonlyArray1<'_, f64> = out.extract(py)?;
+                Ok(lengths.as_slice()?.to_vec())
+            })
+            .map_err(LoopError::Controller)
+        };
+        let out = py.detach(|| inner.run_controlled(t, &w, call, |s| record.push(&s)));
+        match out {
+            Ok(commanded) => {
+                record.lengths = commanded;
+                Ok(record)
+            }
+            Err(LoopError::Run(e)) => Err(to_pyerr(py, &e, None)),
+            Err(LoopError::Controller(e)) => Err(e),
+        }
     }
 
     /// The state now, as a record of one row.

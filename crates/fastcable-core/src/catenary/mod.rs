@@ -36,8 +36,8 @@ mod kernel;
 mod solve;
 
 pub use derived::{
-    end_tensions, lowest_point_below_a, potential, potential_evaluated, profile, stretched_length, tension_range, EndTensions,
-    MAX_PROFILE_POINTS,
+    end_tensions, lowest_point_below_a, potential, potential_evaluated, profile, stretched_length, tension_range,
+    EndTensions, MAX_PROFILE_POINTS,
 };
 pub(crate) use kernel::norm2;
 pub use kernel::{evaluate, shape};

@@ -55,6 +55,7 @@ use crate::pose::validate_pose;
 use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, rotation_vector, Pose};
 use crate::pulley;
 
+mod controlled;
 mod trigonometric;
 
 /// Options of [`Simulation`].
