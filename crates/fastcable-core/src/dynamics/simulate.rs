@@ -529,14 +529,18 @@ impl Simulation {
         // starts from).
         let (lengths, wrench) = at(t1);
         let jumped = lengths != self.lengths || wrench != self.wrench;
-        if jumped {
-            // The linearisation was of the command before the jump.
-            self.trig = None;
-        }
         (self.lengths, self.wrench) = (lengths, wrench);
-        self.refresh()?;
         if jumped {
-            self.accelerate()?;
+            // The trigonometric integrator keeps its oscillators; the
+            // implicit one starts from the new command's acceleration.
+            if !self.keep_across_jump()? {
+                self.refresh()?;
+                self.accelerate()?;
+            }
+        } else if self.opts.integrator != Integrator::Trigonometric {
+            // (A trigonometric step's end was evaluated in full at this
+            // command, its energy with it.)
+            self.refresh()?;
         }
         for _ in next..times.len() {
             record(self.sample());

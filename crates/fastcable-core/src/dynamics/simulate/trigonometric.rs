@@ -110,6 +110,43 @@ impl Simulation {
         Ok((linear, acc))
     }
 
+    /// After the command jumps with no time passing: the state's
+    /// oscillators kept (a split of the force like any other, the next
+    /// step's remainder carrying what the new command changes of the
+    /// stiffness), the cables' forces, the energy and the acceleration
+    /// those of the new command. False where there are none to keep (the
+    /// caller then evaluates the state afresh).
+    pub(super) fn keep_across_jump(&mut self) -> Result<bool> {
+        let Some(mut lin) = self.trig.take() else {
+            return Ok(false);
+        };
+        let Body::QuasiStatic { rotation, .. } = self.body else {
+            return Ok(false);
+        };
+        self.refresh()?;
+        let w = self.data.eval.statics + self.wrench;
+        let omega = Vector3::new(self.vel[3], self.vel[4], self.vel[5]);
+        let j = rotation * self.inertia * rotation.transpose();
+        let moment = Vector3::new(w[3], w[4], w[5]) - omega.cross(&(j * omega));
+        let omega_dot = j.lu().solve(&moment).ok_or(CableError::Singular {
+            what: "the mass matrix",
+        })?;
+        let mass = self.model.mass();
+        self.acc = vec![
+            w[0] / mass,
+            w[1] / mass,
+            w[2] / mass,
+            omega_dot.x,
+            omega_dot.y,
+            omega_dot.z,
+        ];
+        for (end, c) in lin.ends.iter_mut().zip(&self.data.eval.cables) {
+            end.forces = c.ends;
+        }
+        self.trig = Some(lin);
+        Ok(true)
+    }
+
     /// The acceleration xi'' in the step's coordinates at xi = (dx,
     /// theta) with rate (dx', theta') about `start`, under `lengths` and
     /// `wrench`: the cables' forces alone, no stiffness.
