@@ -818,6 +818,26 @@ def test_twist_stiffness_is_symmetric_and_the_wrench_rate_along_twists(robot, q,
         robot.stiffness(q, cable, basis="quaternion")
 
 
+def test_twist_stiffness_is_defined_where_the_euler_angles_are_not(robot):
+    """Pitched a quarter turn (beta = pi/2, where the Euler angles' rate
+    matrix is singular), basis="twist" is the same smooth function of the
+    orientation as on either side of it (off any equilibrium: each cable
+    0.1 % longer than its chord). Through the Euler basis and E^-1 it is 13%
+    off there."""
+    from scipy.spatial.transform import Rotation
+
+    q = np.array([0.4, -0.3, 8.9, 0.2, np.pi / 2, -0.1])
+    turned = Rotation.from_euler("ZYX", [q[5], q[4], q[3]]).apply(np.array(robot.attachments))
+    lengths = 1.001 * np.linalg.norm(robot.anchors - (q[:3] + turned), axis=1)
+    pitch = np.array([0, 0, 0, 0, 1e-6, 0])
+    k, above, below = (
+        robot.stiffness(p, lengths=lengths, basis="twist") for p in (q, q + pitch, q - pitch)
+    )
+    scale = np.abs(k).max()
+    assert np.abs(above - below).max() > 1e-7 * scale  # it does turn with the pitch
+    assert np.abs(k - (above + below) / 2).max() < 1e-9 * scale
+
+
 def test_stiffness_batch(robot):
     q = np.array(POSES)
     k = robot.stiffness(q)

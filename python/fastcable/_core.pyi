@@ -153,6 +153,7 @@ class Model:
         cable: str,
         *,
         tolerance: float,
+        twist: bool = False,
     ) -> _F: ...
     def stiffness(
         self,
@@ -163,6 +164,7 @@ class Model:
         wrench: bool = False,
         tolerance: float = 1e-12,
         raise_errors: bool = True,
+        twist: bool = False,
     ) -> dict[str, npt.NDArray[Any]]: ...
     def parameter_jacobian(
         self,

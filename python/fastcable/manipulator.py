@@ -754,9 +754,11 @@ class Manipulator:
             [x, y, z, alpha, beta, gamma], K = -dW/dq (not symmetric away from
             zero angles: the angle rates are not a rotation vector).
             ``"twist"``: a displacement of O' and a small rotation vector
-            (inertial frame), K = -dW/d(dx, dtheta) = K_euler blockdiag(I,
-            E^-1) with dtheta = E d(alpha, beta, gamma); at an equilibrium it
-            is the Hessian of the potential energy, symmetric.
+            (inertial frame), K = -dW/d(dx, dtheta), equal to K_euler
+            blockdiag(I, E^-1) with dtheta = E d(alpha, beta, gamma) but
+            computed along the twist itself, so defined at beta = +-pi/2
+            too; at an equilibrium it is the Hessian of the potential
+            energy, symmetric.
         on_error : {"raise", "mask"}
             Raise for the first failed row (``.row`` says which), or give
             failed rows NaN (with the default lengths, as :meth:`ik` does).
@@ -774,10 +776,9 @@ class Manipulator:
                 else:
                     row = as_row(lengths, "lengths", self.n_cables)
                 if row is not None:
-                    k1 = self._core.stiffness_pose(pose, row, check_cable(cable), tolerance=tol)
-                    if basis == "twist":
-                        k1[:, 3:] = _to_twist(k1[None], pose[None])[0]
-                    return k1
+                    return self._core.stiffness_pose(
+                        pose, row, check_cable(cable), tolerance=tol, twist=basis == "twist"
+                    )
         q, single = as_rows6(poses, "poses")
         if lengths is None:
             ik = self.ik(q, cable, on_error=on_error, tolerance=tol)
@@ -790,9 +791,8 @@ class Manipulator:
             check_cable(cable),
             tolerance=tol,
             raise_errors=raise_errors(on_error),
+            twist=basis == "twist",
         )["stiffness"]
-        if basis == "twist":
-            k[:, :, 3:] = _to_twist(k, q)
         return _out(k, single)
 
     def parameter_jacobian(
@@ -974,15 +974,6 @@ class Manipulator:
 def _rebuild(config: dict[str, Any], source: str) -> Manipulator:
     """A pickled :class:`Manipulator` from its configuration."""
     return Manipulator(config, source=source)
-
-
-def _to_twist(k: Float, poses: Float) -> Float:
-    """The angle columns of stiffness matrices ``k`` (n, 6, 6) at ``poses``
-    (n, 6) in the small rotation vector's basis: K[:, :, 3:] E^-1 (n, 6, 3)."""
-    result: Float = np.einsum(
-        "nij,njk->nik", k[:, :, 3:], np.linalg.inv(euler_rates_to_rotation(poses))
-    )
-    return result
 
 
 def euler_rates_to_rotation(poses: npt.ArrayLike) -> Float:

@@ -24,7 +24,7 @@ use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::parameter_jacobian::{parameter_columns, pose_parameter_jacobian};
 use crate::pose::Pose;
-use crate::stiffness::{net_wrench, stiffness};
+use crate::stiffness::{net_wrench, stiffness, twist_stiffness};
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -502,8 +502,21 @@ pub fn fk_sequence(
     })
 }
 
-/// Stiffness matrices (field "stiffness", 6 x 6) or, with `wrench`, net
-/// wrenches (field "wrench", 6) at poses with lengths flat (n x m).
+/// What [`stiffness_batch`] evaluates at each pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Statics {
+    /// The stiffness in the pose's coordinates, [`stiffness`].
+    Stiffness,
+    /// The stiffness along the twist, [`twist_stiffness`].
+    TwistStiffness,
+    /// The net wrench, [`net_wrench`].
+    Wrench,
+}
+
+/// Stiffness matrices (field "stiffness", 6 x 6, in the Euler angles or
+/// along the twist) or net wrenches (field "wrench", 6), as `what` asks, at
+/// poses with lengths flat (n x m).
 ///
 /// # Errors
 /// [`CableError::InvalidInput`] if `lengths` does not hold one row per pose.
@@ -512,25 +525,27 @@ pub fn stiffness_batch(
     kind: CableModel,
     poses: &[Pose],
     lengths: &[f64],
-    wrench: bool,
+    what: Statics,
     opts: &KinematicsOptions,
 ) -> Result<Rows> {
     let m = model.n_cables();
     one_row_per_pose(model, poses, lengths)?;
     Ok(run_rows(
         poses.len(),
-        vec![if wrench {
+        vec![if what == Statics::Wrench {
             Field::new("wrench", &[6])
         } else {
             Field::new("stiffness", &[6, 6])
         }],
         || Data::new(model),
         |data, i, row| {
-            let l = &lengths[i * m..(i + 1) * m];
-            if wrench {
-                row.copy_from_slice(&net_wrench(model, kind, &poses[i], l, data, opts)?);
-            } else {
-                row.copy_from_slice(stiffness(model, kind, &poses[i], l, data, opts)?.as_flattened());
+            let (q, l) = (&poses[i], &lengths[i * m..(i + 1) * m]);
+            match what {
+                Statics::Wrench => row.copy_from_slice(&net_wrench(model, kind, q, l, data, opts)?),
+                Statics::Stiffness => row.copy_from_slice(stiffness(model, kind, q, l, data, opts)?.as_flattened()),
+                Statics::TwistStiffness => {
+                    row.copy_from_slice(twist_stiffness(model, kind, q, l, data, opts)?.as_flattened());
+                }
             }
             Ok(Report::default())
         },

@@ -13,7 +13,7 @@ use crate::geometry::{cable_geometry_into, line_geometry_into, CableGeometry};
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::Pose;
-use crate::statics::{pose_jacobian, required_wrench, wrench_merit, wrench_of_force};
+use crate::statics::{pose_jacobian, required_wrench, twist_jacobian, wrench_merit, wrench_of_force};
 
 /// Checks a length set: one positive, bounded length per cable.
 ///
@@ -181,4 +181,9 @@ fn check_force(cf: &CableForce, stiffness_finite: bool, length: f64) -> Result<(
 #[must_use]
 pub(crate) fn wrench_jacobian(ev: &PoseEval) -> Matrix6<f64> {
     pose_jacobian(&ev.pose, &ev.geometry, ev.cables.iter().map(|c| (c.force, c.jacobian)))
+}
+
+/// The same along the twist (dp, dtheta), at any orientation.
+pub(crate) fn wrench_twist_jacobian(ev: &PoseEval) -> Matrix6<f64> {
+    twist_jacobian(&ev.geometry, ev.cables.iter().map(|c| (c.force, c.jacobian)))
 }

@@ -65,4 +65,4 @@ pub use ik::{ik, ik_catenary, ik_into, ik_line, IkSolution};
 pub use model::{CableSpec, Manipulator, MIN_CABLES};
 pub use options::KinematicsOptions;
 pub use pose::Pose;
-pub use stiffness::{net_wrench, stiffness};
+pub use stiffness::{net_wrench, stiffness, twist_stiffness};

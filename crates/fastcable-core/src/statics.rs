@@ -140,6 +140,28 @@ pub fn pose_jacobian(
     geometry: &[CableGeometry],
     forces: impl Iterator<Item = (Vector3<f64>, Matrix3<f64>)>,
 ) -> Matrix6<f64> {
+    let jx = twist_jacobian(geometry, forces);
+    // The angles' columns through the Euler rate matrix: J_x diag(I, E).
+    let e = euler_rate_matrix(pose);
+    let mut j = jx;
+    for r in 0..6 {
+        for c in 0..3 {
+            j[(r, 3 + c)] = jx[(r, 3)] * e[(0, c)] + jx[(r, 4)] * e[(1, c)] + jx[(r, 5)] * e[(2, c)];
+        }
+    }
+    j
+}
+
+/// d(wrench)/d(dp, dtheta): the wrench's derivative along the twist, a
+/// displacement dp of O' and a small rotation dtheta of the platform
+/// (inertial frame), from each cable's force on the platform and its
+/// derivative d force / d(B - A). Defined at every orientation (no Euler
+/// angles).
+#[must_use]
+pub fn twist_jacobian(
+    geometry: &[CableGeometry],
+    forces: impl Iterator<Item = (Vector3<f64>, Matrix3<f64>)>,
+) -> Matrix6<f64> {
     // With respect to the twist (dp, dtheta): dA = dp - [r]x dtheta, d(B - A) = -dA.
     let mut jx = Matrix6::zeros();
     for (g, (force, d)) in geometry.iter().zip(forces) {
@@ -154,15 +176,7 @@ pub fn pose_jacobian(
         let mut mt = jx.fixed_view_mut::<3, 3>(3, 3);
         mt += skew_times(&force, &skew(&g.lever)) + times_skew(&rd, &g.lever);
     }
-    // The angles' columns through the Euler rate matrix: J_x diag(I, E).
-    let e = euler_rate_matrix(pose);
-    let mut j = jx;
-    for r in 0..6 {
-        for c in 0..3 {
-            j[(r, 3 + c)] = jx[(r, 3)] * e[(0, c)] + jx[(r, 4)] * e[(1, c)] + jx[(r, 5)] * e[(2, c)];
-        }
-    }
-    j
+    jx
 }
 
 /// `a [l]x`, the product with a cross-product matrix, without its zeros

@@ -2,7 +2,7 @@
 
 use crate::data::check_data;
 use crate::data::Data;
-use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian};
+use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian, wrench_twist_jacobian};
 use crate::error::Result;
 use crate::force::CableModel;
 use crate::model::Manipulator;
@@ -29,6 +29,28 @@ pub fn stiffness(
     validate_at(model, pose, lengths, data, opts)?;
     evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
     let k = -wrench_jacobian(&data.eval);
+    Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
+}
+
+/// The same stiffness along the twist: K = -dW/d(dx, dtheta), dtheta a
+/// small rotation of the platform in the inertial frame, at any
+/// orientation (the Euler angles' rate matrix, singular at beta = +-pi/2,
+/// does not enter). At an equilibrium it is the Hessian of the potential
+/// energy, symmetric.
+///
+/// # Errors
+/// As for [`stiffness`].
+pub fn twist_stiffness(
+    model: &Manipulator,
+    kind: CableModel,
+    pose: &Pose,
+    lengths: &[f64],
+    data: &mut Data,
+    opts: &KinematicsOptions,
+) -> Result<[[f64; 6]; 6]> {
+    validate_at(model, pose, lengths, data, opts)?;
+    evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
+    let k = -wrench_twist_jacobian(&data.eval);
     Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
 }
 

@@ -318,9 +318,10 @@ impl Model {
     }
 
     /// The stiffness matrix (6, 6) at one pose (6,) with its lengths (m,),
-    /// on the model's scratch state: the values of a batch of that one row,
-    /// raising as it would (row 0).
-    #[pyo3(signature = (pose, lengths, cable, *, tolerance))]
+    /// in the Euler angles or (`twist`) along the twist, on the model's
+    /// scratch state: the values of a batch of that one row, raising as it
+    /// would (row 0).
+    #[pyo3(signature = (pose, lengths, cable, *, tolerance, twist = false))]
     fn stiffness_pose<'py>(
         &self,
         py: Python<'py>,
@@ -328,6 +329,7 @@ impl Model {
         lengths: PyReadonlyArray1<'py, f64>,
         cable: &str,
         tolerance: f64,
+        twist: bool,
     ) -> PyResult<Array2<'py>> {
         let kind = parse_model(cable)?;
         let model = &self.inner;
@@ -338,7 +340,11 @@ impl Model {
             .with_scratch(|s| {
                 py.detach(|| {
                     s.data.reset();
-                    fastcable_core::stiffness::stiffness(model, kind, &q, l, &mut s.data, &opts)
+                    if twist {
+                        fastcable_core::stiffness::twist_stiffness(model, kind, &q, l, &mut s.data, &opts)
+                    } else {
+                        fastcable_core::stiffness::stiffness(model, kind, &q, l, &mut s.data, &opts)
+                    }
                 })
             })
             .map_err(|e| to_pyerr(py, &e, Some(0)))?;
@@ -349,7 +355,7 @@ impl Model {
     /// (n, m); with `wrench`, the net wrenches "wrench" (n, 6) instead. The
     /// cables' solves close to `tolerance` of their chords; failed rows raise
     /// (row-numbered) or, without `raise_errors`, are NaN.
-    #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true))]
+    #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true, twist = false))]
     #[allow(clippy::too_many_arguments)]
     fn stiffness<'py>(
         &self,
@@ -360,13 +366,19 @@ impl Model {
         wrench: bool,
         tolerance: f64,
         raise_errors: bool,
+        twist: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let kind = parse_model(cable)?;
         let model = &self.inner;
         let (q, l) = poses_with_lengths(&poses, &lengths, model.n_cables())?;
         let opts = solve_options(tolerance)?;
+        let what = match (wrench, twist) {
+            (true, _) => batch::Statics::Wrench,
+            (false, true) => batch::Statics::TwistStiffness,
+            (false, false) => batch::Statics::Stiffness,
+        };
         let rows = py
-            .detach(|| batch::stiffness_batch(model, kind, q, l, wrench, &opts))
+            .detach(|| batch::stiffness_batch(model, kind, q, l, what, &opts))
             .map_err(|e| to_pyerr(py, &e, None))?;
         named_rows(py, &rows, raise_errors)
     }

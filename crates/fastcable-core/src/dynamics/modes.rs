@@ -12,8 +12,8 @@ use crate::data::Data;
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::model::Manipulator;
-use crate::pose::{euler_angles, euler_rate_matrix, rotation, Pose};
-use crate::stiffness::{stiffness, validate_at};
+use crate::pose::{euler_angles, rotation, Pose};
+use crate::stiffness::{twist_stiffness, validate_at};
 
 /// The undamped modes of a robot about a static equilibrium.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,15 +114,9 @@ fn quasi_static(
     opts: &ModeOptions,
 ) -> Result<Modes> {
     check_count(n, 6)?;
-    let k = stiffness(model, kind, pose, lengths, data, &opts.kinematics)?;
-    // The angle columns in the rotation vector's basis: K_euler diag(I, E^-1).
-    let e_inv = euler_rate_matrix(pose).try_inverse().ok_or(CableError::Singular {
-        what: "the Euler angles at beta = +-pi/2",
-    })?;
-    let ke = Matrix6::from_fn(|i, j| k[i][j]);
-    let mut kt = ke;
-    kt.fixed_view_mut::<6, 3>(0, 3)
-        .copy_from(&(ke.fixed_view::<6, 3>(0, 3) * e_inv));
+    // In the rotation vector's basis, the modes' own coordinates.
+    let k = twist_stiffness(model, kind, pose, lengths, data, &opts.kinematics)?;
+    let kt = Matrix6::from_fn(|i, j| k[i][j]);
     let kt = (kt + kt.transpose()) * 0.5;
     let m = platform_mass(model, pose, inertia);
     let l = m.cholesky().ok_or(CableError::Singular {

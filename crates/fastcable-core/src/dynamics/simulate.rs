@@ -46,13 +46,13 @@ use super::arrow::{Arrow, Factor};
 use super::lumped::{Linearised, Lumped};
 use super::{inertia_of, lumped_start, ModeModel};
 use crate::data::Data;
-use crate::equilibrium::{evaluate_at, forces_at, validate_lengths, wrench_jacobian};
+use crate::equilibrium::{evaluate_at, forces_at, validate_lengths, wrench_twist_jacobian};
 use crate::error::{CableError, Result};
 use crate::force::CableModel;
 use crate::model::Manipulator;
 use crate::options::KinematicsOptions;
 use crate::pose::validate_pose;
-use crate::pose::{euler_angles, euler_rate_matrix, position, rotation, rotation_vector, Pose};
+use crate::pose::{euler_angles, position, rotation, rotation_vector, Pose};
 use crate::pulley;
 
 mod controlled;
@@ -887,15 +887,9 @@ impl Simulation {
                 rotation,
             } => {
                 self.evaluate_cables(*kind, position, rotation, lengths, Evaluate::Stiffness)?;
-                let q = self.data.eval.pose;
                 let ev = &self.data.eval;
-                let k_euler = -wrench_jacobian(ev);
-                let e_inv = euler_rate_matrix(&q).try_inverse().ok_or(CableError::Singular {
-                    what: "the Euler angles at beta = +-pi/2",
-                })?;
-                let mut k = k_euler;
-                k.fixed_view_mut::<6, 3>(0, 3)
-                    .copy_from(&(k_euler.fixed_view::<6, 3>(0, 3) * e_inv));
+                // In the twist (dx, dtheta) the steps move the platform by.
+                let k = -wrench_twist_jacobian(ev);
                 let mut m = nalgebra::Matrix6::zeros();
                 m.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(self.model.mass());
                 m.fixed_view_mut::<3, 3>(3, 3)
