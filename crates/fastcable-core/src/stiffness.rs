@@ -1,7 +1,7 @@
 //! The platform's stiffness and net wrench at fixed unstrained lengths.
 
 use crate::data::check_data;
-use crate::data::Data;
+use crate::data::{Data, PoseEval};
 use crate::equilibrium::{evaluate_at, validate_lengths, wrench_jacobian, wrench_twist_jacobian};
 use crate::error::Result;
 use crate::force::CableModel;
@@ -26,9 +26,7 @@ pub fn stiffness(
     data: &mut Data,
     opts: &KinematicsOptions,
 ) -> Result<[[f64; 6]; 6]> {
-    validate_at(model, pose, lengths, data, opts)?;
-    evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
-    let k = -wrench_jacobian(&data.eval);
+    let k = -wrench_jacobian(evaluated(model, kind, pose, lengths, data, opts)?);
     Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
 }
 
@@ -48,9 +46,7 @@ pub fn twist_stiffness(
     data: &mut Data,
     opts: &KinematicsOptions,
 ) -> Result<[[f64; 6]; 6]> {
-    validate_at(model, pose, lengths, data, opts)?;
-    evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
-    let k = -wrench_twist_jacobian(&data.eval);
+    let k = -wrench_twist_jacobian(evaluated(model, kind, pose, lengths, data, opts)?);
     Ok(std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])))
 }
 
@@ -68,9 +64,23 @@ pub fn net_wrench(
     data: &mut Data,
     opts: &KinematicsOptions,
 ) -> Result<[f64; 6]> {
+    let statics = evaluated(model, kind, pose, lengths, data, opts)?.statics;
+    Ok(std::array::from_fn(|i| statics[i]))
+}
+
+/// The cables' forces and derivatives at `pose` under `lengths`, checked
+/// and evaluated into `data`.
+fn evaluated<'a>(
+    model: &Manipulator,
+    kind: CableModel,
+    pose: &Pose,
+    lengths: &[f64],
+    data: &'a mut Data,
+    opts: &KinematicsOptions,
+) -> Result<&'a PoseEval> {
     validate_at(model, pose, lengths, data, opts)?;
     evaluate_at(model, kind, lengths, pose, &[], opts, &mut data.eval)?;
-    Ok(std::array::from_fn(|i| data.eval.statics[i]))
+    Ok(&data.eval)
 }
 
 /// Checks the options, a pose, its lengths and `data` for `model` (the

@@ -60,6 +60,18 @@ fn tension_integral(forces: EndForces, l0: f64, cable: Cable) -> f64 {
     let hf = forces.horizontal;
     let va = forces.vertical_a;
     let vb = va + w * l0;
+    let (vt, ta, tb) = vertical_tension_part(forces, l0, w);
+    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, (va + vb) / (ta + tb), l0, w);
+    let h2ax = if hf > 0.0 { hf * hf * ax } else { 0.0 };
+    0.5 * (vt + h2ax)
+}
+
+/// (V_B T_B - V_A T_A) / w, free of cancellation where V keeps its sign
+/// along the cable, with T_A and T_B.
+fn vertical_tension_part(forces: EndForces, l0: f64, w: f64) -> (f64, f64, f64) {
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + w * l0;
     let ta = norm2(hf, va);
     let tb = norm2(hf, vb);
     let vt = if va * vb > 0.0 {
@@ -67,9 +79,17 @@ fn tension_integral(forces: EndForces, l0: f64, cable: Cable) -> f64 {
     } else {
         (vb * tb - va * ta) / w
     };
-    let ax = asinh_difference_over_w(hf, va, vb, ta, tb, (va + vb) / (ta + tb), l0, w);
-    let h2ax = if hf > 0.0 { hf * hf * ax } else { 0.0 };
-    0.5 * (vt + h2ax)
+    (vt, ta, tb)
+}
+
+/// The potential's terms in the end forces alone: H L + V_A h less the
+/// integral of T^2 / (2 EA), H^2 l0 + (V_B^3 - V_A^3) / (3 w) for T^2.
+fn work_less_stretch(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cable) -> f64 {
+    let hf = forces.horizontal;
+    let va = forces.vertical_a;
+    let vb = va + cable.w * l0;
+    let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
+    hf * span + va * height - 0.5 * t2 / cable.ea
 }
 
 /// Potential energy (J) of a cable in equilibrium with end forces `forces`
@@ -81,13 +101,7 @@ fn tension_integral(forces: EndForces, l0: f64, cable: Cable) -> f64 {
 /// points.
 #[must_use]
 pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cable) -> f64 {
-    let Cable { ea, w } = cable;
-    let hf = forces.horizontal;
-    let va = forces.vertical_a;
-    let vb = va + w * l0;
-    // integral of T^2 = H^2 l0 + (V_B^3 - V_A^3) / (3 w)
-    let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
-    hf * span + va * height - (0.5 * t2 / ea + tension_integral(forces, l0, cable))
+    work_less_stretch(forces, l0, span, height, cable) - tension_integral(forces, l0, cable)
 }
 
 /// [`potential`] from the end-point map's evaluation `map` at `forces`
@@ -96,21 +110,11 @@ pub fn potential(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cabl
 /// own. Equal to [`potential`] to rounding, at any forces.
 #[must_use]
 pub fn potential_evaluated(forces: EndForces, l0: f64, span: f64, height: f64, cable: Cable, map: &Evaluation) -> f64 {
-    let Cable { ea, w } = cable;
     let hf = forces.horizontal;
-    let va = forces.vertical_a;
-    let vb = va + w * l0;
-    let ta = norm2(hf, va);
-    let tb = norm2(hf, vb);
-    let vt = if va * vb > 0.0 {
-        l0 * (va + vb) * (hf * hf + va * va + vb * vb) / (vb * tb + va * ta)
-    } else {
-        (vb * tb - va * ta) / w
-    };
+    let (vt, _, _) = vertical_tension_part(forces, l0, cable.w);
     // H^2 (asinh(V_B/H) - asinh(V_A/H)) / w = H (L(H, V_A) - H l0 / EA)
-    let h2ax = hf * (map.span - hf * l0 / ea);
-    let t2 = hf * hf * l0 + l0 * (va * va + va * vb + vb * vb) / 3.0;
-    hf * span + va * height - (0.5 * t2 / ea + 0.5 * (vt + h2ax))
+    let h2ax = hf * (map.span - hf * l0 / cable.ea);
+    work_less_stretch(forces, l0, span, height, cable) - 0.5 * (vt + h2ax)
 }
 
 /// The most points [`profile`] makes.
