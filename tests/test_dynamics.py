@@ -474,7 +474,7 @@ def test_a_controller_sees_each_recorded_state_and_its_errors_go_on() -> None:
     t = np.linspace(0.0, 0.2, 21)
     kick = pose + np.array([1e-3, 0, 0, 0, 0, 0])
     sim = robot.simulate(t, pay_out, "catenary", initial=kick, integrator="trigonometric")
-    assert [s[0] for s in seen] == pytest.approx(list(t))
+    assert [s[0] for s in seen] == list(t)
     np.testing.assert_array_equal(np.array([s[1] for s in seen[1:]]), sim.poses[1:])
     np.testing.assert_array_equal(np.array([s[2] for s in seen[1:]]), sim.velocities[1:])
     np.testing.assert_allclose(sim.lengths, lengths + 1e-3 * t[:, None])
@@ -488,11 +488,68 @@ def test_a_controller_sees_each_recorded_state_and_its_errors_go_on() -> None:
             raise Stop(t)
         return lengths
 
-    with pytest.raises(Stop):
+    with pytest.raises(Stop) as stopped:
         robot.simulate(t, fails, "catenary", initial=kick)
+    assert stopped.value.args == (t[11],)
     with pytest.raises(ValueError, match="lengths") as bad:
         robot.simulate(t, lambda ti, q, v: lengths if ti == 0 else lengths[:5], "catenary")
     assert bad.value.argument == "lengths"  # type: ignore[attr-defined]
+
+
+def _loop_in_python(robot: fc.Manipulator, t: np.ndarray, law, start: np.ndarray, integrator: str):
+    # The controller's zero-order hold written over the Simulator: each time
+    # reached under the last command and recorded, the controller called
+    # with that state, its answer set by a run of no time.
+    first = law(t[0], start, np.zeros(6))
+    sim = fc._core.Simulator(
+        robot._core,
+        "catenary",
+        start,
+        np.zeros(6),
+        first,
+        segments=1,
+        settle=False,
+        **fc.dynamics._steps(None, None, None, integrator),
+        start=float(t[0]),
+        integrator=integrator,
+    )
+    zero = np.zeros((1, 6))
+    records = [sim.run(t[:1], first[None, :], zero)]
+    held = first
+    for k in range(1, len(t)):
+        records.append(sim.run(t[k : k + 1], held[None, :], zero))
+        held = law(t[k], records[-1].poses[0], records[-1].velocities[0])
+        sim.run(t[k : k + 1], held[None, :], zero)
+    names = ("poses", "velocities", "tension_platform", "tension_anchor", "energy")
+    return {n: np.concatenate([getattr(r, n) for r in records]) for n in names}
+
+
+@pytest.mark.parametrize("integrator", ["implicit", "trigonometric"])
+def test_a_controller_runs_the_loop_written_over_the_simulator(integrator: str) -> None:
+    # robot.simulate's controller loop (in Rust) against the same loop in
+    # Python, record for record and to the bit; and each recorded state's
+    # tensions and energy against a full evaluation of that state under the
+    # command that held until it.
+    robot = fc.fast_model()
+    pose = robot.home
+    base = robot.ik(pose).lengths
+    start = pose + np.array([1e-2, 0, 1e-2, 5e-3, 0, 0])
+
+    def law(ti: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return base + 0.05 * (q[2] - pose[2]) - 2e-3 * ti
+
+    t = np.linspace(0.0, 0.5, 51)
+    sim = robot.simulate(t, law, "catenary", initial=start, integrator=integrator)  # type: ignore[arg-type]
+    loop = _loop_in_python(robot, t, law, start, integrator)
+    for name, values in loop.items():
+        np.testing.assert_array_equal(getattr(sim, name), values, err_msg=name)
+    held = np.vstack([sim.lengths[:1], sim.lengths[:-1]])
+    for k in range(0, len(t), 5):
+        full = robot.simulate(
+            [t[k]], held[k : k + 1], "catenary", initial=np.r_[sim.poses[k], sim.velocities[k]]
+        )
+        np.testing.assert_allclose(sim.tension_platform[k], full.tension_platform[0], rtol=1e-9)
+        assert abs(sim.energy[k] - full.energy[0]) < 1e-6, k
 
 
 def test_a_steady_wrench_moves_the_mean_pose_by_the_stiffness() -> None:

@@ -822,8 +822,8 @@ def test_twist_stiffness_is_defined_where_the_euler_angles_are_not(robot):
     """Pitched a quarter turn (beta = pi/2, where the Euler angles' rate
     matrix is singular), basis="twist" is the same smooth function of the
     orientation as on either side of it (off any equilibrium: each cable
-    0.1 % longer than its chord). Through the Euler basis and E^-1 it is 13%
-    off there."""
+    0.1 % longer than its chord). K_euler E^-1, with E singular there, would
+    be 13% off."""
     from scipy.spatial.transform import Rotation
 
     q = np.array([0.4, -0.3, 8.9, 0.2, np.pi / 2, -0.1])

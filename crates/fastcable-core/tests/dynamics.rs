@@ -292,7 +292,7 @@ fn a_controller_in_the_loop_holds_its_lengths_to_the_next_time() {
     }
     assert_eq!(ours, theirs);
     assert_eq!(commanded.len(), times.len() * l.len());
-    assert!((commanded[commanded.len() - 6] - (l[0] + 0.02)).abs() < 1e-12);
+    assert!((commanded[commanded.len() - l.len()] - (l[0] + 0.02)).abs() < 1e-12);
     // The paid-out cable's tension falls as its length grows.
     assert!(ours[29].tension_platform[0] < ours[5].tension_platform[0] - 100.0);
 

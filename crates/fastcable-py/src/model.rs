@@ -352,7 +352,8 @@ impl Model {
     }
 
     /// Stiffness matrices "stiffness" (n, 6, 6) at poses (n, 6) and lengths
-    /// (n, m); with `wrench`, the net wrenches "wrench" (n, 6) instead. The
+    /// (n, m), in the Euler angles or (`twist`) along the twist; with
+    /// `wrench`, the net wrenches "wrench" (n, 6) instead. The
     /// cables' solves close to `tolerance` of their chords; failed rows raise
     /// (row-numbered) or, without `raise_errors`, are NaN.
     #[pyo3(signature = (poses, lengths, cable, *, wrench = false, tolerance = 1e-12, raise_errors = true, twist = false))]

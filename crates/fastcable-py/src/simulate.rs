@@ -241,7 +241,8 @@ impl Simulator {
         wrench: PyReadonlyArray2<'_, f64>,
         controller: Py<PyAny>,
     ) -> PyResult<SimRecord> {
-        let t = slice(&times, "t")?;
+        // Copied: the controller runs Python, which could write to them.
+        let t = slice(&times, "t")?.to_vec();
         let w = wrench_rows(&wrench, t.len())?;
         let m = self.m;
         let inner = &mut self.inner;
@@ -256,7 +257,7 @@ impl Simulator {
             })
             .map_err(LoopError::Controller)
         };
-        let out = py.detach(|| inner.run_controlled(t, &w, call, |s| record.push(&s)));
+        let out = py.detach(|| inner.run_controlled(&t, &w, call, |s| record.push(&s)));
         match out {
             Ok(commanded) => {
                 record.lengths = commanded;

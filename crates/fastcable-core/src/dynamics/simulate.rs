@@ -537,9 +537,9 @@ impl Simulation {
                 self.refresh()?;
                 self.accelerate()?;
             }
-        } else if self.opts.integrator != Integrator::Trigonometric {
-            // (A trigonometric step's end was evaluated in full at this
-            // command, its energy with it.)
+        } else if taken == 0 || self.opts.integrator != Integrator::Trigonometric {
+            // (The last trigonometric step of this stretch evaluated its
+            // end in full at this command, its energy with it.)
             self.refresh()?;
         }
         for _ in next..times.len() {

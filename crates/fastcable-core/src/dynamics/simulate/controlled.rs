@@ -39,6 +39,22 @@ impl Simulation {
             }
             .into());
         }
+        // Every time and wrench checked before the state moves.
+        let mut prev = self.t;
+        for (&t, w) in times.iter().zip(wrench) {
+            if !(t.is_finite() && t >= prev) {
+                return Err(CableError::InvalidInput {
+                    name: "t",
+                    value: t,
+                    reason: "times must be finite and non-decreasing",
+                }
+                .into());
+            }
+            prev = t;
+            for &v in w {
+                crate::error::finite("wrench", v)?;
+            }
+        }
         let mut commanded = Vec::with_capacity(times.len() * m);
         for (&t, w) in times.iter().zip(wrench) {
             let held = self.lengths.clone();
