@@ -32,6 +32,7 @@ import fastcable as fc
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from controller_loop import loop_in_python  # the tests' controller loop in Python
 from dynamics_reference import moordyn_ringdown  # the tests' MoorDyn harness
 
 #: (rtol, atol): the defaults, and the loosest of the guide's table that stays
@@ -57,33 +58,6 @@ def _median(f, repeats: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def _python_loop(robot, t, law, start, integrator: str):
-    """The controller loop over the Simulator in Python, one call into Rust
-    per interval and one to set each command: the same zero-order hold as
-    ``robot.simulate`` with a callable, whose loop runs in Rust."""
-    first = law(t[0], start, np.zeros(6))
-    sim = fc._core.Simulator(
-        robot._core,
-        "catenary",
-        start,
-        np.zeros(6),
-        first,
-        segments=1,
-        settle=False,
-        **fc.dynamics._steps(None, None, None, integrator),
-        start=float(t[0]),
-        integrator=integrator,
-    )
-    zero = np.zeros((1, 6))
-    records = [sim.run(t[:1], first[None, :], zero)]
-    held = first
-    for k in range(1, len(t)):
-        records.append(sim.run(t[k : k + 1], held[None, :], zero))
-        held = law(t[k], records[-1].poses[0], records[-1].velocities[0])
-        sim.run(t[k : k + 1], held[None, :], zero)
-    return np.concatenate([r.poses for r in records])
-
-
 def _controller_in_the_loop(robot, t, lengths, start, repeats: int) -> None:
     """The same ring-down under a controller called at every time of ``t``
     (a proportional law on the platform's height), its loop in Rust against
@@ -99,8 +73,10 @@ def _controller_in_the_loop(robot, t, lengths, start, repeats: int) -> None:
             lambda i=integrator: robot.simulate(t, law, "catenary", initial=start, integrator=i),
             repeats,
         )
-        loop_s, poses = _median(lambda i=integrator: _python_loop(robot, t, law, start, i), repeats)
-        same = np.max(np.abs(poses - ours.poses))
+        loop_s, loop = _median(
+            lambda i=integrator: loop_in_python(robot, t, law, start, i), repeats
+        )
+        same = np.max(np.abs(loop["poses"] - ours.poses))
         print(
             f"    {integrator:13s} loop in Rust {ours_s * 1e3:6.2f} ms "
             f"({t[-1] / ours_s:5,.0f}x real time, {ours.steps} steps), in Python "

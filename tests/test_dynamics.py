@@ -12,6 +12,7 @@ from typing import Any
 import fastcable as fc
 import numpy as np
 import pytest
+from controller_loop import loop_in_python
 from dynamics_reference import lumped_modes_reference, moordyn_ringdown, spectral_peaks
 from fastcable.manipulator import euler_rates_to_rotation
 from scipy.linalg import eigh
@@ -496,34 +497,6 @@ def test_a_controller_sees_each_recorded_state_and_its_errors_go_on() -> None:
     assert bad.value.argument == "lengths"  # type: ignore[attr-defined]
 
 
-def _loop_in_python(robot: fc.Manipulator, t: np.ndarray, law, start: np.ndarray, integrator: str):
-    # The controller's zero-order hold written over the Simulator: each time
-    # reached under the last command and recorded, the controller called
-    # with that state, its answer set by a run of no time.
-    first = law(t[0], start, np.zeros(6))
-    sim = fc._core.Simulator(
-        robot._core,
-        "catenary",
-        start,
-        np.zeros(6),
-        first,
-        segments=1,
-        settle=False,
-        **fc.dynamics._steps(None, None, None, integrator),
-        start=float(t[0]),
-        integrator=integrator,
-    )
-    zero = np.zeros((1, 6))
-    records = [sim.run(t[:1], first[None, :], zero)]
-    held = first
-    for k in range(1, len(t)):
-        records.append(sim.run(t[k : k + 1], held[None, :], zero))
-        held = law(t[k], records[-1].poses[0], records[-1].velocities[0])
-        sim.run(t[k : k + 1], held[None, :], zero)
-    names = ("poses", "velocities", "tension_platform", "tension_anchor", "energy")
-    return {n: np.concatenate([getattr(r, n) for r in records]) for n in names}
-
-
 @pytest.mark.parametrize("integrator", ["implicit", "trigonometric"])
 def test_a_controller_runs_the_loop_written_over_the_simulator(integrator: str) -> None:
     # robot.simulate's controller loop (in Rust) against the same loop in
@@ -540,7 +513,7 @@ def test_a_controller_runs_the_loop_written_over_the_simulator(integrator: str) 
 
     t = np.linspace(0.0, 0.5, 51)
     sim = robot.simulate(t, law, "catenary", initial=start, integrator=integrator)  # type: ignore[arg-type]
-    loop = _loop_in_python(robot, t, law, start, integrator)
+    loop = loop_in_python(robot, t, law, start, integrator)
     for name, values in loop.items():
         np.testing.assert_array_equal(getattr(sim, name), values, err_msg=name)
     held = np.vstack([sim.lengths[:1], sim.lengths[:-1]])
