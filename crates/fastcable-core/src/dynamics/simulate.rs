@@ -298,8 +298,7 @@ impl Simulation {
             trig: None,
         };
         sim.accelerate()?;
-        let (body, vel) = (sim.body.clone(), sim.vel.clone());
-        sim.energy = sim.total_energy(&body, &vel);
+        sim.energy = sim.total_energy(&sim.body, &sim.vel);
         sim.check_limits();
         Ok(sim)
     }
@@ -478,8 +477,7 @@ impl Simulation {
                         // The end was evaluated and linearised at this
                         // command: its energy is the state's.
                         self.trig = step.end;
-                        let (body, vel) = (self.body.clone(), self.vel.clone());
-                        self.energy = self.total_energy(&body, &vel);
+                        self.energy = self.total_energy(&self.body, &self.vel);
                         self.h = h * grow.clamp(0.2, 2.0);
                     } else {
                         self.taken_stages = Some((h, std::mem::take(&mut self.stages)));
@@ -982,7 +980,7 @@ impl Simulation {
         Ok(free)
     }
 
-    fn total_energy(&mut self, body: &Body, vel: &[f64]) -> f64 {
+    fn total_energy(&self, body: &Body, vel: &[f64]) -> f64 {
         let kinetic = 0.5 * self.lin.arrow.mass_norm(vel);
         let potential = match body {
             Body::Lumped(s) => s.energy(),

@@ -28,7 +28,7 @@
 //! potential energy is the cables' at those forces, stationary in them.
 //! Cables over pulleys and the line model are evaluated there in full.
 
-use nalgebra::{Matrix2, Rotation3, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3, Vector6};
 
 use super::super::trig::{rotation_jacobian, CableEnd, Linear, Oscillators, TrigStep};
 use super::{mass_solve, Body, Evaluate, Sample, Simulation, State};
@@ -124,22 +124,9 @@ impl Simulation {
             return Ok(false);
         };
         self.refresh()?;
-        let w = self.data.eval.statics + self.wrench;
         let omega = Vector3::new(self.vel[3], self.vel[4], self.vel[5]);
-        let j = rotation * self.inertia * rotation.transpose();
-        let moment = Vector3::new(w[3], w[4], w[5]) - omega.cross(&(j * omega));
-        let omega_dot = j.lu().solve(&moment).ok_or(CableError::Singular {
-            what: "the mass matrix",
-        })?;
-        let mass = self.model.mass();
-        self.acc = vec![
-            w[0] / mass,
-            w[1] / mass,
-            w[2] / mass,
-            omega_dot.x,
-            omega_dot.y,
-            omega_dot.z,
-        ];
+        let (a, omega_dot) = self.platform_acceleration(&rotation, &omega, &self.wrench)?;
+        self.acc = vec![a.x, a.y, a.z, omega_dot.x, omega_dot.y, omega_dot.z];
         for (end, c) in lin.ends.iter_mut().zip(&self.data.eval.cables) {
             end.forces = c.ends;
         }
@@ -164,26 +151,29 @@ impl Simulation {
         let position = start.position + Vector3::new(xi[0], xi[1], xi[2]);
         let rotation = Rotation3::new(theta).into_inner() * start.rotation;
         self.evaluate_cables(kind, &position, &rotation, lengths, Evaluate::Forces)?;
-        let w = self.data.eval.statics + wrench;
         let (jl, djr) = rotation_jacobian(&theta, &theta_dot);
-        let omega = jl * theta_dot;
+        let (a, omega_dot) = self.platform_acceleration(&rotation, &(jl * theta_dot), wrench)?;
+        let theta_ddot = jl.lu().solve(&(omega_dot - djr)).ok_or(CableError::Singular {
+            what: "the rotation vector's Jacobian",
+        })?;
+        Ok(Vector6::new(a.x, a.y, a.z, theta_ddot.x, theta_ddot.y, theta_ddot.z))
+    }
+
+    /// The platform's acceleration (v', omega') at `rotation` turning at
+    /// `omega` under the cables' forces in `self.data.eval` and `wrench`.
+    fn platform_acceleration(
+        &self,
+        rotation: &Matrix3<f64>,
+        omega: &Vector3<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<(Vector3<f64>, Vector3<f64>)> {
+        let w = self.data.eval.statics + wrench;
         let j = rotation * self.inertia * rotation.transpose();
         let moment = Vector3::new(w[3], w[4], w[5]) - omega.cross(&(j * omega));
         let omega_dot = j.lu().solve(&moment).ok_or(CableError::Singular {
             what: "the mass matrix",
         })?;
-        let theta_ddot = jl.lu().solve(&(omega_dot - djr)).ok_or(CableError::Singular {
-            what: "the rotation vector's Jacobian",
-        })?;
-        let mass = self.model.mass();
-        Ok(Vector6::new(
-            w[0] / mass,
-            w[1] / mass,
-            w[2] / mass,
-            theta_ddot.x,
-            theta_ddot.y,
-            theta_ddot.z,
-        ))
+        Ok((Vector3::new(w[0], w[1], w[2]) / self.model.mass(), omega_dot))
     }
 
     /// One step of `h` from the current state (linearised in `self.trig`,
